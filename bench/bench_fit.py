@@ -4,7 +4,8 @@
 
 * a_max: ``load_limits(...).a_max(v, slope, load)`` on 1e6 random points (target >= 10 M/s);
   packaged V1 file if present, else a fit to the database, else to synthetic data.
-* fit: one ``fit_power`` with degrees (6,1,1) and (8,2,2) incl. 5-fold CV (target < 1 s), on the
+* fit: one ``fit_power`` with degrees (6,1,1) and (8,2,2) incl. 5-fold CV (target < 1 s), with the
+  default least-squares objective and with the Eq. 4 (linear programme) objective, on the
   database's V1 samples if ``--db`` holds them, else on N = 3238 synthetic samples.
 * ``--build``: sweeps V1, V2 and V3 into a fresh temporary database (target <= 60 s).
 """
@@ -51,13 +52,15 @@ def _fit_data(db: str | None) -> tuple[dict[str, np.ndarray], str]:
 
 def bench_fit(cols: dict[str, np.ndarray]) -> dict[str, float]:
     out = {}
-    for degrees in ((6, 1, 1), (8, 2, 2)):
-        best = np.inf
-        for _ in range(3):
-            t0 = time.perf_counter()
-            fit.fit_power(cols, cols["a_mps2"], degrees, groups=cols["run_id"], k_folds=5)
-            best = min(best, time.perf_counter() - t0)
-        out[f"fit_{''.join(map(str, degrees))}_s"] = best
+    for weighting in ("relative", "eq4"):
+        for degrees in ((6, 1, 1), (8, 2, 2)):
+            best = np.inf
+            for _ in range(3):
+                t0 = time.perf_counter()
+                fit.fit_power(cols, cols["a_mps2"], degrees, groups=cols["run_id"], k_folds=5, weighting=weighting)
+                best = min(best, time.perf_counter() - t0)
+            suffix = "" if weighting == "relative" else f"_{weighting}"
+            out[f"fit_{''.join(map(str, degrees))}{suffix}_s"] = best
     return out
 
 

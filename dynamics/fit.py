@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dynamics import fit_eq4
 from dynamics.blas_threads import single_blas_thread
 from dynamics.errors import ConfigError
 from dynamics.limits import KNOWN_VARIABLES, coefficient_file
@@ -78,14 +79,10 @@ class FitErrors:
     cv_folds: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {
-            k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in self.__dict__.items()
-        }
+        return {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in self.__dict__.items()}
 
 
-def approximation_error_pct(
-    a_fit: ArrayLike, a_true: ArrayLike, a_eps_mps2: float = A_EPS_MPS2
-) -> tuple[float, int]:
+def approximation_error_pct(a_fit: ArrayLike, a_true: ArrayLike, a_eps_mps2: float = A_EPS_MPS2) -> tuple[float, int]:
     """Eq. 4 in percent over the samples with |a_k| >= ``a_eps_mps2``, and the number of samples
     left out. ``a_eps_mps2 = 0`` gives Eq. 4 over every sample with a_k != 0."""
     fit = np.asarray(a_fit, dtype=np.float64)
@@ -125,9 +122,11 @@ def solve_least_squares(design: FloatArray, y: FloatArray, weights: FloatArray |
     return np.asarray(coef / norms, dtype=np.float64)
 
 
-#: residual weightings of the Eq. 3 solve: "uniform" minimizes sum (a_fit - a_k)² (absolute, m/s²);
-#: "relative" minimizes sum ((a_fit - a_k) / max(|a_k|, a_eps))², the squared counterpart of Eq. 4
-WEIGHTINGS = ("uniform", "relative")
+#: objectives of the Eq. 3 solve. Least squares: "uniform" minimizes sum (a_fit - a_k)² (absolute,
+#: m/s²); "relative" minimizes sum ((a_fit - a_k) / max(|a_k|, a_eps))², the squared counterpart of
+#: Eq. 4. Not least squares: "eq4" minimizes Eq. 4 itself, by linear programming (dynamics.fit_eq4)
+WEIGHTINGS = ("uniform", "relative", "eq4")
+LEAST_SQUARES_WEIGHTINGS = ("uniform", "relative")
 
 
 def residual_weights(a_mps2: FloatArray, weighting: str, a_eps_mps2: float = A_EPS_MPS2) -> FloatArray | None:
@@ -138,7 +137,24 @@ def residual_weights(a_mps2: FloatArray, weighting: str, a_eps_mps2: float = A_E
         return None
     if weighting == "relative":
         return 1.0 / np.maximum(np.abs(a_mps2), max(a_eps_mps2, 1e-9))
-    raise ConfigError("weighting", f"{weighting!r} is not one of {WEIGHTINGS}")
+    raise ConfigError("weighting", f"{weighting!r} is not one of {LEAST_SQUARES_WEIGHTINGS}")
+
+
+def solve_coefficients(design: FloatArray, a_mps2: FloatArray, weighting: str, a_eps_mps2: float) -> FloatArray:
+    """Coefficients of ``design @ c ≈ a`` under ``weighting`` (:data:`WEIGHTINGS`). "eq4" uses only
+    the samples that Eq. 4 counts (|a_k| >= ``a_eps_mps2``) and minimizes E over them exactly."""
+    if weighting == "eq4":
+        keep = np.abs(a_mps2) >= max(a_eps_mps2, 1e-12)
+        if int(keep.sum()) < design.shape[1]:
+            raise ConfigError(
+                "data",
+                f"{int(keep.sum())} samples with |a| >= {a_eps_mps2} m/s² cannot determine"
+                f" {design.shape[1]} coefficients",
+            )
+        return fit_eq4.solve_eq4(design[keep], a_mps2[keep])[0]
+    if weighting not in WEIGHTINGS:
+        raise ConfigError("weighting", f"{weighting!r} is not one of {WEIGHTINGS}")
+    return solve_least_squares(design, a_mps2, residual_weights(a_mps2, weighting, a_eps_mps2))
 
 
 def fold_ids(n: int, k: int, groups: ArrayLike | None = None, seed: int = 0) -> NDArray[np.int64]:
@@ -262,14 +278,17 @@ def fit_power(
 
     ``weighting`` (:data:`WEIGHTINGS`): "uniform" is ordinary least squares on the accelerations;
     "relative" weights each residual by 1/max(|a_k|, ``a_eps_mps2``), so the solve minimizes the
-    squared relative error that Eq. 4 averages in absolute value (see docs/fitting.md)."""
+    squared relative error that Eq. 4 averages in absolute value (see docs/fitting.md); "eq4" is not
+    least squares: it minimizes E of Eq. 4 itself (:mod:`dynamics.fit_eq4`), the lowest E any
+    coefficients can give with these degrees on these samples."""
     cols, a = _check_inputs(data, a_mps2, variables, degrees)
-    weights = residual_weights(a, weighting, a_eps_mps2)
+    if weighting not in WEIGHTINGS:
+        raise ConfigError("weighting", f"{weighting!r} is not one of {WEIGHTINGS}")
     degs = tuple(int(d) for d in degrees)
     scalings = tuple(Scaling.from_data(name, cols[name]) for name in variables)
     scaled = [s.apply(cols[s.name]) for s in scalings]
     design = power_design(scaled, degs)
-    coef = solve_least_squares(design, a, weights)
+    coef = solve_coefficients(design, a, weighting, a_eps_mps2)
     pred = design @ coef
     err = pred - a
     e_pct, n_zero = approximation_error_pct(pred, a, a_eps_mps2)
@@ -282,8 +301,7 @@ def fit_power(
             test = folds == f
             if not test.any() or test.all():
                 continue
-            w_train = None if weights is None else weights[~test]
-            cv_pred[test] = design[test] @ solve_least_squares(design[~test], a[~test], w_train)
+            cv_pred[test] = design[test] @ solve_coefficients(design[~test], a[~test], weighting, a_eps_mps2)
         cv_e = approximation_error_pct(cv_pred, a, a_eps_mps2)[0]
     errors = FitErrors(
         N=int(a.size),

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from dynamics import fit, fit_data, fit_models
+from dynamics import fit, fit_data, fit_eq4, fit_models
 from dynamics.errors import ConfigError
 from dynamics.limits import limits_from_dict
 
@@ -56,50 +56,77 @@ def _cell(
     return out
 
 
+def _parts(conn: sqlite3.Connection, label: str) -> list[tuple[str | None, fit_data.FitData, tuple[str, ...]]]:
+    """(load state, samples, variables) of each fit making up one vehicle's cell."""
+    if label == "V3":
+        return [
+            (state, fit_data.select(conn, label, load_state=state), ("v_mps", "slope_deg")) for state in V3_LOAD_STATES
+        ]
+    return [(None, fit_data.select(conn, label), fit.KNOWN_VARIABLES)]
+
+
 def fit_cell(
-    conn: sqlite3.Connection, label: str, n1: int, n2: int, weighting: str = "relative"
+    conn: sqlite3.Connection, label: str, n1: int, n2: int, weighting: str = "relative", bounds: bool = True
 ) -> dict[str, Any] | None:
     """One Table-1 cell for vehicle ``label`` (V1, V2: 3-D fit; V3: two 2-D fits), or None if the
-    database holds no runs for it. ``weighting``: see :func:`dynamics.fit.fit_power`."""
+    database holds no runs for it. ``weighting``: see :func:`dynamics.fit.fit_power`.
+
+    With ``bounds`` the cell also holds ``E_min_pct``, the lowest E that any coefficients of these
+    degrees give on these samples (the Eq. 4 optimum, :func:`dynamics.fit_eq4.solve_eq4`), and
+    ``E_floor_pct``, the bound no speed degree n1 can beat whatever n2, n3
+    (:func:`dynamics.fit_eq4.speed_degree_floor`)."""
     try:
-        if label == "V3":
-            errs, preds, trues, parts = [], [], [], {}
-            for state in V3_LOAD_STATES:
-                d = fit_data.select(conn, label, load_state=state)
-                f = fit.fit_power(
-                    d.columns,
-                    d.columns["a_mps2"],
-                    (n1, n2),
-                    ("v_mps", "slope_deg"),
-                    groups=d.columns["run_id"],
-                    weighting=weighting,
-                )
-                errs.append(f.errors)
-                preds.append(f.predict(d.columns))
-                trues.append(d.columns["a_mps2"])
-                parts[state] = {"E_pct": f.errors.E_pct, "N": f.errors.N}
-            return _cell(errs, preds, trues, parts)
-        d = fit_data.select(conn, label)
-        f = fit.fit_power(
-            d.columns, d.columns["a_mps2"], (n1, n2, n2), groups=d.columns["run_id"], weighting=weighting
-        )
-        return _cell([f.errors], [f.predict(d.columns)], [d.columns["a_mps2"]])
+        return _fit_cell(conn, label, n1, n2, weighting, bounds)
     except ConfigError:
         return None
 
 
+def _fit_cell(conn: sqlite3.Connection, label: str, n1: int, n2: int, weighting: str, bounds: bool) -> dict[str, Any]:
+    parts_data = _parts(conn, label)
+    errs, preds, trues, mins, parts = [], [], [], [], {}
+    floor_sum, floor_n = 0.0, 0
+    for state, d, variables in parts_data:
+        degrees = (n1, n2) if len(variables) == 2 else (n1, n2, n2)
+        c = d.columns
+        f = fit.fit_power(c, c["a_mps2"], degrees, variables, groups=c["run_id"], weighting=weighting)
+        errs.append(f.errors)
+        preds.append(f.predict(c))
+        trues.append(c["a_mps2"])
+        if state is not None:
+            parts[state] = {"E_pct": f.errors.E_pct, "N": f.errors.N}
+        if bounds:
+            best = (
+                f
+                if weighting == "eq4"
+                else fit.fit_power(c, c["a_mps2"], degrees, variables, k_folds=0, weighting="eq4")
+            )
+            mins.append(best.predict(c))
+            n_counted = f.errors.N - f.errors.n_near_zero
+            floor_sum += fit_eq4.speed_degree_floor(c, c["a_mps2"], n1, variables[1:]) * n_counted
+            floor_n += n_counted
+    cell = _cell(errs, preds, trues, parts or None)
+    if bounds:
+        cell["E_min_pct"] = fit.approximation_error_pct(np.concatenate(mins), np.concatenate(trues))[0]
+        cell["E_floor_pct"] = floor_sum / floor_n if floor_n else float("nan")
+    return cell
+
+
 def build_table1(
-    conn: sqlite3.Connection, labels: tuple[str, ...] = ("V1", "V2", "V3"), weighting: str = "relative"
+    conn: sqlite3.Connection,
+    labels: tuple[str, ...] = ("V1", "V2", "V3"),
+    weighting: str = "relative",
+    bounds: bool = True,
 ) -> dict[str, Any]:
     """``{"rows": [{"n1", "n2", "V1": {"E_pct", "N", ..., "paper_E_pct"}, ...}], "targets": {...},
-    "weighting": ...}``; ``weighting`` of the least-squares solve, see :func:`dynamics.fit.fit_power`."""
+    "weighting": ...}``; ``weighting`` of the solve, see :func:`dynamics.fit.fit_power`; ``bounds``
+    adds ``E_min_pct`` and ``E_floor_pct`` to every cell (see :func:`fit_cell`)."""
     if weighting not in fit.WEIGHTINGS:
         raise ConfigError("weighting", f"{weighting!r} is not one of {fit.WEIGHTINGS}")
     rows = []
     for (n1, n2), paper in PAPER_E_PCT.items():
         row: dict[str, Any] = {"n1": n1, "n2": n2}
         for label in labels:
-            cell = fit_cell(conn, label, n1, n2, weighting)
+            cell = fit_cell(conn, label, n1, n2, weighting, bounds)
             row[label] = None if cell is None else {**cell, "paper_E_pct": paper[label], "paper_N": PAPER_N[label]}
         rows.append(row)
     return {"rows": rows, "targets": check_targets(rows, labels), "weighting": weighting}
@@ -124,11 +151,17 @@ def check_targets(rows: list[dict[str, Any]], labels: tuple[str, ...]) -> dict[s
             "below_paper_cells": sum(1 for c in cells.values() if c["E_pct"] < c["paper_E_pct"]),
             "cells": len(cells),
         }
+        if six and "E_min_pct" in six:
+            # can *any* coefficients of degrees (6,1,1) reach 5 %? can any n2, n3 with n1 = 6?
+            out[label]["E_min_at_6_1_pct"] = six["E_min_pct"]
+            out[label]["E_floor_at_n1_6_pct"] = six["E_floor_pct"]
+            out[label]["5pct_attainable_at_6_1"] = bool(six["E_min_pct"] <= 5.0)
     return out
 
 
 def format_table1(table: dict[str, Any], labels: tuple[str, ...] = ("V1", "V2", "V3")) -> str:
-    """Markdown rendering: our E (paper E) per cell, and our N per column."""
+    """Markdown rendering: our E (paper E) per cell, and our N per column; with bounds, each cell
+    also shows [the Eq. 4 minimum for its degrees, the floor for its n1]."""
 
     def n_of(label: str) -> str:
         for r in table["rows"]:
@@ -147,7 +180,13 @@ def format_table1(table: dict[str, Any], labels: tuple[str, ...] = ("V1", "V2", 
         for lab in labels:
             c = r.get(lab)
             paper = PAPER_E_PCT[(r["n1"], r["n2"])][lab]
-            cells.append(f"— ({paper:.2f})" if c is None else f"{c['E_pct']:.2f} ({paper:.2f})")
+            if c is None:
+                cells.append(f"— ({paper:.2f})")
+                continue
+            text = f"{c['E_pct']:.2f} ({paper:.2f})"
+            if "E_min_pct" in c:
+                text += f" [min {c['E_min_pct']:.2f}, floor {c['E_floor_pct']:.2f}]"
+            cells.append(text)
         lines.append(f"| {r['n1']} | {r['n2']} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 

@@ -39,10 +39,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--weighting",
-        choices=("relative", "uniform"),
+        choices=("relative", "uniform", "eq4"),
         default=None,
-        help="Eq. 3 (--model power) only: residual weighting of the least-squares solve, relative"
-        " (1/|a_k|, default) or uniform (ordinary least squares)",
+        help="Eq. 3 (--model power) only: objective of the solve. relative: least squares weighted by"
+        " 1/|a_k| (default); uniform: ordinary least squares; eq4: not least squares, minimizes E of"
+        " Eq. 4 itself by linear programming",
     )
     parser.add_argument("--out", required=True, help="coefficient file to write")
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 HELP = "rebuild the paper's Table 1 (E of Eq. 4 vs degrees) from the database"
 DEFAULT_DB = "runs/maxaccel.db"
@@ -14,10 +15,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print JSON instead of a Markdown table")
     parser.add_argument(
         "--weighting",
-        choices=("uniform", "relative"),
+        choices=("uniform", "relative", "eq4"),
         default="relative",
-        help="residual weighting of the least-squares solve: relative (1/|a_k|, the squared form of"
-        " Eq. 4; default) or uniform (ordinary least squares in m/s²)",
+        help="objective of the solve: relative (least squares weighted by 1/|a_k|, the squared form of"
+        " Eq. 4; default), uniform (ordinary least squares in m/s²) or eq4 (not least squares: E of"
+        " Eq. 4 minimized by linear programming)",
+    )
+    parser.add_argument(
+        "--no-bounds",
+        action="store_true",
+        help="skip the two bounds per cell (the lowest E any coefficients of the cell's degrees reach,"
+        " and the floor no Eq. 3 of that speed degree can beat); saves about 6 s",
+    )
+    parser.add_argument(
+        "--plot",
+        default=None,
+        metavar="PNG",
+        help="also draw Table 1 against its bounds, the per-slope floor and two V1 runs (needs the bounds)",
     )
     parser.add_argument(
         "--compare",
@@ -27,12 +41,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from dynamics import database, table1
     from dynamics.errors import ConfigError
 
+    if args.plot and args.no_bounds:
+        raise ConfigError("--plot", "draws the bounds; it cannot be combined with --no-bounds")
     conn = database.connect(args.db, create=False)
     try:
-        table = table1.build_table1(conn, weighting=args.weighting)
+        table = table1.build_table1(conn, weighting=args.weighting, bounds=not args.no_bounds)
+        if args.plot:
+            from dynamics import plots, plots_bounds, table1_bounds
+
+            inputs = table1_bounds.figure_inputs(conn)
+            fig = plots_bounds.figure_bounds(table, inputs["floors"], inputs["examples"])
+            written = plots.save_figure(fig, Path(args.plot), dpi=110)
         comparison = []
         if args.compare:
             for label, degrees, state in (
@@ -57,16 +81,29 @@ def run(args: argparse.Namespace) -> int:
             out["comparison"] = comparison
         print(json.dumps(out, indent=1))
     else:
-        print(f"least-squares weighting: {table['weighting']}")
+        print(f"objective of the solve (--weighting): {table['weighting']}")
+        if not args.no_bounds:
+            print(
+                "[min: lowest E of any coefficients with the cell's degrees; floor: lowest E of any Eq. 3"
+                " with the row's n1, whatever n2, n3 (docs/fitting.md)]"
+            )
         print(table1.format_table1(table))
         print()
         for label, t in table["targets"].items():
+            bound = ""
+            if "E_min_at_6_1_pct" in t:
+                bound = (
+                    f" (attainable minimum {t['E_min_at_6_1_pct']:.2f} %,"
+                    f" floor for n1 = 6 {t['E_floor_at_n1_6_pct']:.2f} %)"
+                )
             print(
                 f"{label}: E falls with n1: {t['E_falls_with_n1']};"
-                f" E <= 5 % at (6,1): {t['E_le_5pct_at_6_1']};"
+                f" E <= 5 % at (6,1): {t['E_le_5pct_at_6_1']}{bound};"
                 f" below the paper in {t['below_paper_cells']}/{t['cells']} cells"
             )
         if comparison:
             print()
             print(table1.format_comparison(comparison))
+    if args.plot:
+        print(f"wrote {written}", file=sys.stderr if args.json else sys.stdout)
     return 0

@@ -141,6 +141,26 @@ def test_commands_sweep_export_fit_table1_on_a_fake_database(tmp_path, small_gri
     assert len(table1["rows"]) == 6 and table1["rows"][0]["V1"]["N"] > 100 and table1["rows"][0]["V3"] is None
     assert {"n1", "n2", "V1", "V2", "V3"} <= set(table1["rows"][0])
     assert table1["weighting"] == "relative"
+    # the bounds: floor (any n2, n3) <= minimum for the cell's degrees <= the least-squares E
+    for row in table1["rows"]:
+        cell = row["V1"]
+        assert cell["E_floor_pct"] <= cell["E_min_pct"] + 1e-9 <= cell["E_pct"] + 2e-9
+    assert "5pct_attainable_at_6_1" in table1["targets"]["V1"]
+    # the Eq. 4 objective reaches the file, and its E is the table's minimum
+    out_e = tmp_path / "limits_eq4.json"
+    assert main(["fit", "--db", db, "--vehicle", "V1", "--degrees", "6,1,1", "--weighting", "eq4",
+                 "--out", str(out_e)]) == 0
+    doc_e = json.loads(out_e.read_text())
+    six = [r for r in table1["rows"] if (r["n1"], r["n2"]) == (6, 1)][0]["V1"]
+    assert doc_e["weighting"] == "eq4" and doc_e["errors"]["E_pct"] == pytest.approx(six["E_min_pct"])
+    capsys.readouterr()
+    assert main(["table1", "--db", db, "--no-bounds"]) == 0
+    assert "min " not in capsys.readouterr().out
+    png = tmp_path / "bounds.png"
+    assert main(["table1", "--db", db, "--plot", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
+    assert main(["table1", "--db", db, "--plot", str(png), "--no-bounds"]) == 2
+    assert "--plot" in capsys.readouterr().err
     # the weighting reaches the file, the table and the comparison
     out_u = tmp_path / "limits_uniform.json"
     assert main(["fit", "--db", db, "--vehicle", "V1", "--degrees", "4,1,1", "--weighting", "uniform",

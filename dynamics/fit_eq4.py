@@ -1,0 +1,152 @@
+"""How low can Eq. 4 go? Exact minimization of the paper's error measure E, and lower bounds on it.
+
+Eq. 4 is a mean of absolute relative residuals, E = (1/N) Σ |(a(x_k) − a_k) / a_k| · 100 %, and
+Eq. 3 is linear in its coefficients c. With rows scaled by 1/|a_k|, minimizing E is the least
+absolute deviations problem  min_c ‖X c − y‖₁  (X_k = design row / |a_k|, y_k = sign a_k),
+a linear programme. Its dual is small (one equality per coefficient, one bounded variable per
+sample)::
+
+    max_λ  yᵀλ   subject to   Xᵀλ = 0,  −1 ≤ λ_k ≤ 1
+
+and is solved with scipy's HiGHS (``scipy.optimize.linprog``). The primal coefficients are the
+dual's equality marginals (with sign flipped), so one solve gives the optimum and the optimal
+polynomial. Strong duality makes the result a **certificate**: every λ with |λ_k| ≤ 1 and
+Xᵀλ = 0 bounds ‖X c − y‖₁ ≥ yᵀλ from below for *every* c, so no fitting method whatever can give
+a lower E with the same degrees on the same samples.
+
+Two quantities are built on it:
+
+* :func:`solve_eq4` — the coefficients that minimize E itself (``weighting="eq4"`` in
+  :func:`dynamics.fit.fit_power`). Least squares, weighted or not, can only be as good.
+* :func:`speed_degree_floor` — a lower bound that no Eq. 3 polynomial of speed degree n1 can beat,
+  **whatever its slope and load degrees**: at a fixed (slope, load), Eq. 3 is a polynomial of
+  degree n1 in v, so the best polynomial fitted to each fixed-(slope, load) group on its own is at
+  least as good as any tensor product.
+
+As in :func:`dynamics.fit.approximation_error_pct`, samples with |a_k| < ``a_eps_mps2`` are not part
+of E and are left out of these problems.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import linprog
+
+from dynamics.errors import ConfigError
+
+FloatArray = NDArray[np.float64]
+
+#: the Eq. 4 optimum is re-evaluated from the primal coefficients; primal and dual must agree to
+#: this relative tolerance, else the solve is reported as failed (HiGHS' default feasibility
+#: tolerances, 1e-7, leave gaps of up to ~1e-5 on ill-conditioned designs)
+DUALITY_GAP_RTOL = 1e-4
+_HIGHS_OPTIONS = {"primal_feasibility_tolerance": 1e-9, "dual_feasibility_tolerance": 1e-9}
+
+
+def _scaled_rows(design: FloatArray, a_mps2: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Rows divided by |a_k| and columns equilibrated: (X, y, column norms)."""
+    inv = 1.0 / np.abs(a_mps2)
+    x = design * inv[:, None]
+    norms = np.linalg.norm(x, axis=0)
+    norms[norms == 0] = 1.0
+    return x / norms, np.sign(a_mps2), norms
+
+
+def solve_eq4(design: ArrayLike, a_mps2: ArrayLike) -> tuple[FloatArray, float]:
+    """Coefficients c minimizing Σ |(design @ c − a_k) / a_k| over the given rows (every a_k must be
+    non-zero), and that minimum divided by the number of rows, in percent (E of Eq. 4).
+
+    The LP optimum is checked against the primal value of the returned coefficients."""
+    d = np.asarray(design, dtype=np.float64)
+    a = np.asarray(a_mps2, dtype=np.float64).ravel()
+    if d.ndim != 2 or d.shape[0] != a.size:
+        raise ConfigError("data", f"design {d.shape} does not match {a.size} accelerations")
+    if not np.all(a != 0):
+        raise ConfigError("a_mps2", "Eq. 4 divides by a_k: every acceleration must be non-zero")
+    x, y, norms = _scaled_rows(d, a)
+    res = linprog(-y, A_eq=x.T, b_eq=np.zeros(x.shape[1]), bounds=(-1.0, 1.0), method="highs", options=_HIGHS_OPTIONS)
+    if res.status != 0 or res.eqlin is None:
+        raise RuntimeError(f"Eq. 4 minimization failed: {res.message}")
+    coef_scaled = -np.asarray(res.eqlin.marginals, dtype=np.float64)
+    primal = float(np.abs(x @ coef_scaled - y).sum())
+    dual = float(-res.fun)
+    if abs(primal - dual) > DUALITY_GAP_RTOL * max(1.0, dual):
+        raise RuntimeError(f"Eq. 4 minimization: primal {primal:.9g} and dual {dual:.9g} disagree")
+    return coef_scaled / norms, primal / a.size * 100.0
+
+
+@dataclass(frozen=True)
+class GroupOptimum:
+    """The Eq. 4 optimum of one fixed-(slope, load) group: its key (the ``group_by`` values), the
+    indices of its counted samples in the input arrays, their best degree-n1 fit a [m/s²] and its
+    E [%] over them."""
+
+    key: tuple[float, ...]
+    index: NDArray[np.int64]
+    a_fit_mps2: FloatArray
+    E_pct: float
+
+
+def per_group_optima(
+    data: Mapping[str, ArrayLike],
+    a_mps2: ArrayLike,
+    n1: int,
+    group_by: Sequence[str],
+    *,
+    speed: str = "v_mps",
+    a_eps_mps2: float = 0.05,
+) -> list[GroupOptimum]:
+    """The best degree-``n1`` polynomial in ``speed`` for each group of equal ``group_by`` values,
+    fitted to minimize Eq. 4 over the group's samples with |a_k| >= ``a_eps_mps2``."""
+    if n1 < 0:
+        raise ConfigError("n1", "must be >= 0")
+    a = np.asarray(a_mps2, dtype=np.float64).ravel()
+    v = np.asarray(data[speed], dtype=np.float64).ravel()
+    counted = np.flatnonzero(np.abs(a) >= a_eps_mps2)
+    if counted.size == 0:
+        return []
+    columns = [np.asarray(data[g], dtype=np.float64).ravel()[counted] for g in group_by]
+    keys = np.column_stack(columns) if columns else np.zeros((counted.size, 1))
+    uniq, group = np.unique(keys, axis=0, return_inverse=True)
+    group = np.asarray(group).ravel()
+    out = []
+    for g in range(uniq.shape[0]):
+        idx = counted[group == g]
+        vs, a_g = v[idx], a[idx]
+        if np.unique(vs).size <= n1 + 1:
+            fitted, e_pct = a_g.copy(), 0.0  # a degree-n1 polynomial interpolates these samples
+        else:
+            lo, hi = float(vs.min()), float(vs.max())
+            design = np.vander((vs - (lo + hi) / 2.0) / ((hi - lo) / 2.0), n1 + 1, increasing=True)
+            coef, e_pct = solve_eq4(design, a_g)
+            fitted = design @ coef
+        key = tuple(float(k) for k in uniq[g]) if columns else ()
+        out.append(GroupOptimum(key, idx.astype(np.int64), fitted, e_pct))
+    return out
+
+
+def speed_degree_floor(
+    data: Mapping[str, ArrayLike],
+    a_mps2: ArrayLike,
+    n1: int,
+    group_by: Sequence[str],
+    *,
+    speed: str = "v_mps",
+    a_eps_mps2: float = 0.05,
+) -> float:
+    """Lower bound [%] on Eq. 4 for every Eq. 3 polynomial of degree ``n1`` in ``speed``.
+
+    The samples are grouped by the values of the ``group_by`` variables (e.g. slope and load);
+    within each group Eq. 3 is a degree-``n1`` polynomial in speed, so the Eq. 4 optimum of each
+    group on its own, pooled over the groups, cannot be beaten by any tensor product with any
+    degrees in the ``group_by`` variables. Samples with |a_k| < ``a_eps_mps2`` are not counted,
+    as in E."""
+    optima = per_group_optima(data, a_mps2, n1, group_by, speed=speed, a_eps_mps2=a_eps_mps2)
+    n = sum(o.index.size for o in optima)
+    if n == 0:
+        return float("nan")
+    return sum(o.E_pct * o.index.size for o in optima) / n
