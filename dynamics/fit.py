@@ -36,8 +36,9 @@ from dynamics.blas_threads import single_blas_thread
 from dynamics.errors import ConfigError
 from dynamics.limits import KNOWN_VARIABLES, coefficient_file
 
-#: samples with |a_k| below this [m/s²] are left out of Eq. 4 (see module docstring)
-A_EPS_MPS2 = 0.05
+#: samples with |a_k| below this [m/s²] are left out of Eq. 4 (see module docstring); defined
+#: beside the Eq. 4 solver so that E, the Eq. 4 objective and its floor share one threshold
+A_EPS_MPS2 = fit_eq4.A_EPS_MPS2
 UNITS = {"v_mps": "m/s", "slope_deg": "deg", "load_kg": "kg"}
 
 FloatArray = NDArray[np.float64]
@@ -87,7 +88,7 @@ def approximation_error_pct(a_fit: ArrayLike, a_true: ArrayLike, a_eps_mps2: flo
     left out. ``a_eps_mps2 = 0`` gives Eq. 4 over every sample with a_k != 0."""
     fit = np.asarray(a_fit, dtype=np.float64)
     true = np.asarray(a_true, dtype=np.float64)
-    keep = np.abs(true) >= a_eps_mps2 if a_eps_mps2 > 0 else true != 0
+    keep = fit_eq4.counted(true, a_eps_mps2)
     n_out = int(true.size - keep.sum())
     if not keep.any():
         return float("nan"), n_out
@@ -144,7 +145,7 @@ def solve_coefficients(design: FloatArray, a_mps2: FloatArray, weighting: str, a
     """Coefficients of ``design @ c ≈ a`` under ``weighting`` (:data:`WEIGHTINGS`). "eq4" uses only
     the samples that Eq. 4 counts (|a_k| >= ``a_eps_mps2``) and minimizes E over them exactly."""
     if weighting == "eq4":
-        keep = np.abs(a_mps2) >= max(a_eps_mps2, 1e-12)
+        keep = fit_eq4.counted(a_mps2, a_eps_mps2)
         if int(keep.sum()) < design.shape[1]:
             raise ConfigError(
                 "data",

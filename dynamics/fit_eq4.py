@@ -29,7 +29,7 @@ of E and are left out of these problems.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,43 +40,75 @@ from dynamics.errors import ConfigError
 
 FloatArray = NDArray[np.float64]
 
+#: samples with |a_k| below this [m/s²] are not part of Eq. 4's E (docs/fitting.md); re-exported
+#: as ``dynamics.fit.A_EPS_MPS2``
+A_EPS_MPS2 = 0.05
 #: the Eq. 4 optimum is re-evaluated from the primal coefficients; primal and dual must agree to
-#: this relative tolerance, else the solve is reported as failed (HiGHS' default feasibility
-#: tolerances, 1e-7, leave gaps of up to ~1e-5 on ill-conditioned designs)
+#: this relative tolerance, else the solve is reported as failed
 DUALITY_GAP_RTOL = 1e-4
+#: singular values below this fraction of the largest are dropped (a rank-deficient design)
+RCOND = 1e-12
 _HIGHS_OPTIONS = {"primal_feasibility_tolerance": 1e-9, "dual_feasibility_tolerance": 1e-9}
 
 
-def _scaled_rows(design: FloatArray, a_mps2: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Rows divided by |a_k| and columns equilibrated: (X, y, column norms)."""
-    inv = 1.0 / np.abs(a_mps2)
-    x = design * inv[:, None]
-    norms = np.linalg.norm(x, axis=0)
-    norms[norms == 0] = 1.0
-    return x / norms, np.sign(a_mps2), norms
+def counted(a_mps2: FloatArray, a_eps_mps2: float = A_EPS_MPS2) -> NDArray[np.bool_]:
+    """Mask of the samples that Eq. 4's E counts: |a_k| >= ``a_eps_mps2``, or a_k != 0 for 0."""
+    return np.abs(a_mps2) >= a_eps_mps2 if a_eps_mps2 > 0 else a_mps2 != 0
 
 
 def solve_eq4(design: ArrayLike, a_mps2: ArrayLike) -> tuple[FloatArray, float]:
     """Coefficients c minimizing Σ |(design @ c − a_k) / a_k| over the given rows (every a_k must be
     non-zero), and that minimum divided by the number of rows, in percent (E of Eq. 4).
 
-    The LP optimum is checked against the primal value of the returned coefficients."""
+    The linear programme is solved on the column-equilibrated design; if HiGHS fails or its optimum
+    is not certified (primal value of the returned coefficients ≠ dual value), once more on an
+    orthonormal basis of the design's column space (thin SVD), which an ill-conditioned power basis
+    cannot upset. A second failure is a one-line ConfigError."""
     d = np.asarray(design, dtype=np.float64)
     a = np.asarray(a_mps2, dtype=np.float64).ravel()
     if d.ndim != 2 or d.shape[0] != a.size:
         raise ConfigError("data", f"design {d.shape} does not match {a.size} accelerations")
+    if a.size == 0:
+        raise ConfigError("data", "no samples to fit")
     if not np.all(a != 0):
         raise ConfigError("a_mps2", "Eq. 4 divides by a_k: every acceleration must be non-zero")
-    x, y, norms = _scaled_rows(d, a)
-    res = linprog(-y, A_eq=x.T, b_eq=np.zeros(x.shape[1]), bounds=(-1.0, 1.0), method="highs", options=_HIGHS_OPTIONS)
-    if res.status != 0 or res.eqlin is None:
-        raise RuntimeError(f"Eq. 4 minimization failed: {res.message}")
-    coef_scaled = -np.asarray(res.eqlin.marginals, dtype=np.float64)
-    primal = float(np.abs(x @ coef_scaled - y).sum())
-    dual = float(-res.fun)
-    if abs(primal - dual) > DUALITY_GAP_RTOL * max(1.0, dual):
-        raise RuntimeError(f"Eq. 4 minimization: primal {primal:.9g} and dual {dual:.9g} disagree")
-    return coef_scaled / norms, primal / a.size * 100.0
+    x = d / np.abs(a)[:, None]
+    y = np.sign(a)
+    norms = np.linalg.norm(x, axis=0)
+    if not np.any(norms > 0):
+        return np.zeros(d.shape[1]), 100.0
+    message = ""
+    for basis in (_equilibrated, _orthonormal):
+        q, back = basis(x, norms)
+        res = linprog(-y, A_eq=q.T, b_eq=np.zeros(q.shape[1]), bounds=(-1.0, 1.0), method="highs",
+                      options=_HIGHS_OPTIONS)
+        if res.status != 0 or res.eqlin is None:
+            message = f"the linear programme of Eq. 4 failed: {res.message}"
+            continue
+        coef = back(-np.asarray(res.eqlin.marginals, dtype=np.float64))
+        primal = float(np.abs(x @ coef - y).sum())
+        dual = float(-res.fun)
+        if abs(primal - dual) <= DUALITY_GAP_RTOL * max(1.0, dual):
+            return coef, primal / a.size * 100.0
+        message = f"the Eq. 4 optimum is not certified: primal {primal:.9g}, dual {dual:.9g}"
+    raise ConfigError("eq4", message)
+
+
+Basis = tuple[FloatArray, Callable[[FloatArray], FloatArray]]
+
+
+def _equilibrated(x: FloatArray, norms: FloatArray) -> Basis:
+    """The design with unit columns (fast; first try)."""
+    n = np.where(norms > 0, norms, 1.0)
+    return x / n, lambda c: c / n
+
+
+def _orthonormal(x: FloatArray, norms: FloatArray) -> Basis:
+    """An orthonormal basis of the design's column space (thin SVD, rank-revealing): slower in
+    HiGHS, but immune to an ill-conditioned power basis (e.g. high slope degrees)."""
+    u, sv, vt = np.linalg.svd(x, full_matrices=False)
+    rank = max(1, int(np.sum(sv > RCOND * sv[0])))
+    return u[:, :rank], lambda c: vt[:rank].T @ (c / sv[:rank])
 
 
 @dataclass(frozen=True)
@@ -98,7 +130,7 @@ def per_group_optima(
     group_by: Sequence[str],
     *,
     speed: str = "v_mps",
-    a_eps_mps2: float = 0.05,
+    a_eps_mps2: float = A_EPS_MPS2,
 ) -> list[GroupOptimum]:
     """The best degree-``n1`` polynomial in ``speed`` for each group of equal ``group_by`` values,
     fitted to minimize Eq. 4 over the group's samples with |a_k| >= ``a_eps_mps2``."""
@@ -106,24 +138,22 @@ def per_group_optima(
         raise ConfigError("n1", "must be >= 0")
     a = np.asarray(a_mps2, dtype=np.float64).ravel()
     v = np.asarray(data[speed], dtype=np.float64).ravel()
-    counted = np.flatnonzero(np.abs(a) >= a_eps_mps2)
-    if counted.size == 0:
+    index = np.flatnonzero(counted(a, a_eps_mps2))
+    if index.size == 0:
         return []
-    columns = [np.asarray(data[g], dtype=np.float64).ravel()[counted] for g in group_by]
-    keys = np.column_stack(columns) if columns else np.zeros((counted.size, 1))
+    columns = [np.asarray(data[g], dtype=np.float64).ravel()[index] for g in group_by]
+    keys = np.column_stack(columns) if columns else np.zeros((index.size, 1))
     uniq, group = np.unique(keys, axis=0, return_inverse=True)
     group = np.asarray(group).ravel()
     out = []
     for g in range(uniq.shape[0]):
-        idx = counted[group == g]
+        idx = index[group == g]
         vs, a_g = v[idx], a[idx]
-        if np.unique(vs).size <= n1 + 1:
-            fitted, e_pct = a_g.copy(), 0.0  # a degree-n1 polynomial interpolates these samples
-        else:
-            lo, hi = float(vs.min()), float(vs.max())
-            design = np.vander((vs - (lo + hi) / 2.0) / ((hi - lo) / 2.0), n1 + 1, increasing=True)
-            coef, e_pct = solve_eq4(design, a_g)
-            fitted = design @ coef
+        lo, hi = float(vs.min()), float(vs.max())
+        half = (hi - lo) / 2.0 if hi > lo else 1.0
+        design = np.vander((vs - (lo + hi) / 2.0) / half, n1 + 1, increasing=True)
+        coef, e_pct = solve_eq4(design, a_g)  # rank-deficient (few speeds) is fine: E is then 0
+        fitted = design @ coef
         key = tuple(float(k) for k in uniq[g]) if columns else ()
         out.append(GroupOptimum(key, idx.astype(np.int64), fitted, e_pct))
     return out
@@ -136,7 +166,7 @@ def speed_degree_floor(
     group_by: Sequence[str],
     *,
     speed: str = "v_mps",
-    a_eps_mps2: float = 0.05,
+    a_eps_mps2: float = A_EPS_MPS2,
 ) -> float:
     """Lower bound [%] on Eq. 4 for every Eq. 3 polynomial of degree ``n1`` in ``speed``.
 

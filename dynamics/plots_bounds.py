@@ -30,8 +30,11 @@ def plot_table1_against_bounds(ax: plt.Axes, table: dict[str, Any], n2: int = 1)
         col = _COLOURS[label]
         ax.plot(n1, [c["E_pct"] for _, c in cells], "-o", color=col, label=f"{label} ours ({table['weighting']})")
         if "E_min_pct" in cells[0][1]:
-            ax.plot(n1, [c["E_min_pct"] for _, c in cells], "--", color=col, lw=1.2, label=f"{label} minimum")
-            ax.plot(n1, [c["E_floor_pct"] for _, c in cells], ":", color=col, lw=1.8, label=f"{label} floor")
+            nan = float("nan")
+            e_min = [nan if c["E_min_pct"] is None else c["E_min_pct"] for _, c in cells]
+            e_floor = [nan if c["E_floor_pct"] is None else c["E_floor_pct"] for _, c in cells]
+            ax.plot(n1, e_min, "--", color=col, lw=1.2, label=f"{label} minimum")
+            ax.plot(n1, e_floor, ":", color=col, lw=1.8, label=f"{label} floor")
         ax.plot(n1, [c["paper_E_pct"] for _, c in cells], "x", color=col, ms=8, mew=2, label=f"{label} paper")
     ax.axhline(TARGET_E_PCT, color="k", lw=0.8, ls="-.")
     ax.text(4.05, TARGET_E_PCT + 0.15, "target 5 %", fontsize=7)

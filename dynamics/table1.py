@@ -82,10 +82,11 @@ def fit_cell(
 
 
 def _fit_cell(conn: sqlite3.Connection, label: str, n1: int, n2: int, weighting: str, bounds: bool) -> dict[str, Any]:
-    parts_data = _parts(conn, label)
+    """The cell of :func:`fit_cell`; a bound that cannot be computed is None, the E stays."""
     errs, preds, trues, mins, parts = [], [], [], [], {}
     floor_sum, floor_n = 0.0, 0
-    for state, d, variables in parts_data:
+    bounds_ok = bounds
+    for state, d, variables in _parts(conn, label):
         degrees = (n1, n2) if len(variables) == 2 else (n1, n2, n2)
         c = d.columns
         f = fit.fit_power(c, c["a_mps2"], degrees, variables, groups=c["run_id"], weighting=weighting)
@@ -94,20 +95,26 @@ def _fit_cell(conn: sqlite3.Connection, label: str, n1: int, n2: int, weighting:
         trues.append(c["a_mps2"])
         if state is not None:
             parts[state] = {"E_pct": f.errors.E_pct, "N": f.errors.N}
-        if bounds:
-            best = (
-                f
-                if weighting == "eq4"
-                else fit.fit_power(c, c["a_mps2"], degrees, variables, k_folds=0, weighting="eq4")
-            )
-            mins.append(best.predict(c))
-            n_counted = f.errors.N - f.errors.n_near_zero
-            floor_sum += fit_eq4.speed_degree_floor(c, c["a_mps2"], n1, variables[1:]) * n_counted
+        if not bounds_ok:
+            continue
+        try:
+            best = f
+            if weighting != "eq4":
+                best = fit.fit_power(c, c["a_mps2"], degrees, variables, k_folds=0, weighting="eq4")
+            floor = fit_eq4.speed_degree_floor(c, c["a_mps2"], n1, variables[1:])
+        except ConfigError:
+            bounds_ok = False
+            continue
+        mins.append(best.predict(c))
+        n_counted = f.errors.N - f.errors.n_near_zero
+        if n_counted > 0 and np.isfinite(floor):
+            floor_sum += floor * n_counted
             floor_n += n_counted
     cell = _cell(errs, preds, trues, parts or None)
     if bounds:
-        cell["E_min_pct"] = fit.approximation_error_pct(np.concatenate(mins), np.concatenate(trues))[0]
-        cell["E_floor_pct"] = floor_sum / floor_n if floor_n else float("nan")
+        e_min = fit.approximation_error_pct(np.concatenate(mins), np.concatenate(trues))[0] if bounds_ok else None
+        cell["E_min_pct"] = e_min
+        cell["E_floor_pct"] = floor_sum / floor_n if bounds_ok and floor_n else None
     return cell
 
 
@@ -151,12 +158,17 @@ def check_targets(rows: list[dict[str, Any]], labels: tuple[str, ...]) -> dict[s
             "below_paper_cells": sum(1 for c in cells.values() if c["E_pct"] < c["paper_E_pct"]),
             "cells": len(cells),
         }
-        if six and "E_min_pct" in six:
+        if six and six.get("E_min_pct") is not None:
             # can *any* coefficients of degrees (6,1,1) reach 5 %? can any n2, n3 with n1 = 6?
             out[label]["E_min_at_6_1_pct"] = six["E_min_pct"]
             out[label]["E_floor_at_n1_6_pct"] = six["E_floor_pct"]
             out[label]["5pct_attainable_at_6_1"] = bool(six["E_min_pct"] <= 5.0)
     return out
+
+
+def format_pct(value: float | None) -> str:
+    """A percentage with two decimals, or a dash for a bound that could not be computed."""
+    return "—" if value is None else f"{value:.2f}"
 
 
 def format_table1(table: dict[str, Any], labels: tuple[str, ...] = ("V1", "V2", "V3")) -> str:
@@ -185,7 +197,7 @@ def format_table1(table: dict[str, Any], labels: tuple[str, ...] = ("V1", "V2", 
                 continue
             text = f"{c['E_pct']:.2f} ({paper:.2f})"
             if "E_min_pct" in c:
-                text += f" [min {c['E_min_pct']:.2f}, floor {c['E_floor_pct']:.2f}]"
+                text += f" [min {format_pct(c['E_min_pct'])}, floor {format_pct(c['E_floor_pct'])}]"
             cells.append(text)
         lines.append(f"| {r['n1']} | {r['n2']} | " + " | ".join(cells) + " |")
     return "\n".join(lines)

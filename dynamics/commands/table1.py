@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
             if "E_min_at_6_1_pct" in t:
                 bound = (
                     f" (attainable minimum {t['E_min_at_6_1_pct']:.2f} %,"
-                    f" floor for n1 = 6 {t['E_floor_at_n1_6_pct']:.2f} %)"
+                    f" floor for n1 = 6 {table1.format_pct(t['E_floor_at_n1_6_pct'])} %)"
                 )
             print(
                 f"{label}: E falls with n1: {t['E_falls_with_n1']};"

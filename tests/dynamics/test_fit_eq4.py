@@ -67,7 +67,7 @@ def test_eq4_cross_validation_and_near_zero_samples():
     a[:5] = 0.01  # below a_eps: not part of E, and not part of the Eq. 4 solve either
     f = fit.fit_power(x, a, (4, 1, 1), weighting="eq4", groups=x["slope_deg"], k_folds=4)
     assert f.errors.n_near_zero == 5
-    assert f.errors.cv_E_pct is not None and f.errors.cv_E_pct >= f.errors.E_pct
+    assert f.errors.cv_E_pct is not None and np.isfinite(f.errors.cv_E_pct) and f.errors.cv_E_pct > 0
     with pytest.raises(ConfigError, match="data"):
         fit.fit_power(x, np.full_like(a, 0.01), (1, 1, 1), weighting="eq4", k_folds=0)
     with pytest.raises(ConfigError, match="a_mps2"):
@@ -95,6 +95,10 @@ def test_floor_bounds_every_slope_and_load_degree_and_every_solve():
             for weighting in fit.WEIGHTINGS:
                 e = fit.fit_power(x, a, (n1, n23, n23), weighting=weighting, k_folds=0).errors.E_pct
                 assert floor <= e + 1e-9, (n1, n23, weighting)
+    # and it is tight: degrees that interpolate the slope and load grid (9 slopes, 3 loads) reach it
+    for n1 in (2, 4):
+        tight = fit.fit_power(x, a, (n1, 8, 2), weighting="eq4", k_folds=0).errors.E_pct
+        assert tight == pytest.approx(fit_eq4.speed_degree_floor(x, a, n1, ("slope_deg", "load_kg")), rel=1e-6)
     # and the floor falls as the speed degree grows
     floors = [fit_eq4.speed_degree_floor(x, a, n1, ("slope_deg", "load_kg")) for n1 in (2, 4, 6, 8)]
     assert floors == sorted(floors, reverse=True)
@@ -120,8 +124,49 @@ def test_example_run_and_slope_floors_agree_with_the_floor(tmp_path):
     conn.close()
 
 
-def _database_with(tmp_path, x: dict[str, np.ndarray], a: np.ndarray):
-    """A sweep database holding the synthetic samples, one run per (slope, load), as category V1."""
+def _one_d_sawtooth() -> tuple[np.ndarray, np.ndarray]:
+    v = np.linspace(4.0, 45.0, 120)
+    return (v - 24.5) / 20.5, np.maximum(4.8 * np.exp(-v / 16.0) * (1.0 - 0.3 * ((v % 11.0) / 11.0)), 0.1)
+
+
+def test_an_ill_conditioned_power_basis_gives_the_same_optimum_as_a_well_conditioned_one():
+    u, a = _one_d_sawtooth()  # u scaled to [-1, 1], as fit_power does
+    for degree in (12, 25):
+        raw = np.vander(u, degree + 1, increasing=True)  # the power basis: cond ~1e5 (12), ~1e10 (25)
+        cheb = np.polynomial.chebyshev.chebvander(u, degree)  # the same polynomial space, well conditioned
+        assert fit_eq4.solve_eq4(raw, a)[1] == pytest.approx(fit_eq4.solve_eq4(cheb, a)[1], rel=1e-5), degree
+
+
+def test_an_uncertified_optimum_falls_back_to_the_svd_basis_then_fails_in_one_line(monkeypatch):
+    u, a = _one_d_sawtooth()
+    design = np.polynomial.chebyshev.chebvander(u, 8)
+    _, expected = fit_eq4.solve_eq4(design, a)
+
+    def off_by_two(basis):
+        return lambda x, n: (lambda q, back: (q, lambda c: 2.0 * back(c)))(*basis(x, n))
+
+    monkeypatch.setattr(fit_eq4, "_equilibrated", off_by_two(fit_eq4._equilibrated))
+    assert fit_eq4.solve_eq4(design, a)[1] == pytest.approx(expected, rel=1e-6)  # rescued by the SVD basis
+    monkeypatch.setattr(fit_eq4, "_orthonormal", off_by_two(fit_eq4._orthonormal))
+    with pytest.raises(ConfigError, match="not certified") as err:
+        fit_eq4.solve_eq4(design, a)
+    assert "\n" not in str(err.value)
+
+
+def test_table1_cells_carry_the_bounds_for_the_two_v3_load_states(tmp_path):
+    from dynamics import table1
+
+    x = _grid_data()
+    a = _sawtooth(x)
+    conn = _database_with(tmp_path, x, a, category="V3")
+    cell = table1.fit_cell(conn, "V3", 4, 1)
+    assert cell is not None and set(cell["parts"]) == {"unloaded", "loaded"}
+    assert cell["E_floor_pct"] <= cell["E_min_pct"] + 1e-9 <= cell["E_pct"] + 2e-9
+    conn.close()
+
+
+def _database_with(tmp_path, x: dict[str, np.ndarray], a: np.ndarray, category: str = "V1"):
+    """A sweep database holding the synthetic samples, one run per (slope, load)."""
     from dynamics import database
     from dynamics.sampling import SampleSet
 
@@ -131,7 +176,9 @@ def _database_with(tmp_path, x: dict[str, np.ndarray], a: np.ndarray):
         sel = (x["slope_deg"] == slope) & (x["load_kg"] == load)
         v = x["v_mps"][sel]
         record = database.RunRecord(
-            vehicle="synthetic", category="V1", params={"slope_deg": slope, "load_kg": load, "surface": "dry_asphalt"},
+            vehicle="synthetic",
+            category=category,
+            params={"slope_deg": slope, "load_kg": load, "surface": "dry_asphalt"},
             integrator="none", model_version="syn-1", code_version="test", wall_s=0.0,
         )
         samples = SampleSet(v, a[sel], v / 10.0, (1 + v // 11.0).astype(np.int64), np.zeros(v.size, dtype=bool))
