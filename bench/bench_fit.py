@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from dynamics import database, fit, fit_data, sweep  # noqa: E402
 from dynamics.errors import ConfigError  # noqa: E402
-from dynamics.limits import limits_from_dict, load_limits  # noqa: E402
+from dynamics.limits import FileProvenance, limits_from_dict, load_limits  # noqa: E402
 
 
 def _synthetic(n: int = 3238) -> dict[str, np.ndarray]:
@@ -70,16 +70,7 @@ def bench_eval(cols: dict[str, np.ndarray], n: int = 1_000_000) -> dict[str, flo
         origin = "packaged V1"
     except ConfigError:
         f = fit.fit_power(cols, cols["a_mps2"], (6, 1, 1), k_folds=0)
-        lim = limits_from_dict(
-            f.to_limits_dict(
-                category="V1",
-                vehicle="bench",
-                model_version="bench",
-                source_db_sha256="",
-                code_version="",
-                created_utc="",
-            )
-        )
+        lim = limits_from_dict(f.to_limits_dict(FileProvenance("V1", "bench", "bench", "")))
         origin = "fit (6,1,1)"
     rng = np.random.default_rng(1)
     v, s, m = rng.uniform(0, 55, n), rng.uniform(-6, 10, n), rng.uniform(0, 440, n)

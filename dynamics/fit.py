@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 from dynamics import fit_eq4
 from dynamics.blas_threads import single_blas_thread
 from dynamics.errors import ConfigError
-from dynamics.limits import KNOWN_VARIABLES, coefficient_file
+from dynamics.limits import KNOWN_VARIABLES, FileProvenance, coefficient_file
 
 #: samples with |a_k| below this [m/s²] are left out of Eq. 4 (see module docstring); defined
 #: beside the Eq. 4 solver so that E, the Eq. 4 objective and its floor share one threshold
@@ -199,17 +199,7 @@ class PowerFit:
         scaled = [s.apply(np.asarray(data[s.name], dtype=np.float64).ravel()) for s in self.scalings]
         return power_design(scaled, self.degrees) @ self.coefficients.ravel()
 
-    def to_limits_dict(
-        self,
-        *,
-        category: str,
-        vehicle: str,
-        model_version: str,
-        source_db_sha256: str,
-        code_version: str,
-        created_utc: str,
-        extra: Mapping[str, Any] | None = None,
-    ) -> dict[str, Any]:
+    def to_limits_dict(self, provenance: FileProvenance) -> dict[str, Any]:
         """The coefficient file (schema of :mod:`dynamics.limits`)."""
         body = {
             "variables": [
@@ -230,13 +220,7 @@ class PowerFit:
             "power",
             body,
             self.errors.to_dict(),
-            category=category,
-            vehicle=vehicle,
-            model_version=model_version,
-            source_db_sha256=source_db_sha256,
-            code_version=code_version,
-            created_utc=created_utc,
-            extra=extra,
+            provenance,
         )
 
 

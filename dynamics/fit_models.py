@@ -38,7 +38,7 @@ from scipy.interpolate import BSpline
 from dynamics.blas_threads import single_blas_thread
 from dynamics.errors import ConfigError
 from dynamics.fit import A_EPS_MPS2, FitErrors, approximation_error_pct, fold_ids
-from dynamics.limits import coefficient_file
+from dynamics.limits import FileProvenance, coefficient_file
 
 FloatArray = NDArray[np.float64]
 G_MPS2 = 9.80665
@@ -129,17 +129,7 @@ class GearSplineFit:
     def n_coefficients(self) -> int:
         return int(self.coefficients.size)
 
-    def to_limits_dict(
-        self,
-        *,
-        category: str,
-        vehicle: str,
-        model_version: str,
-        source_db_sha256: str,
-        code_version: str,
-        created_utc: str,
-        extra: Mapping[str, Any] | None = None,
-    ) -> dict[str, Any]:
+    def to_limits_dict(self, provenance: FileProvenance) -> dict[str, Any]:
         """The coefficient file, ``basis == "gear_spline"`` (see dynamics.limits)."""
         doms = [("v_mps", "m/s", self.v_domain), ("slope_deg", "deg", self.slope_domain)]
         if self.load_domain is not None:
@@ -154,13 +144,7 @@ class GearSplineFit:
             "gear_spline",
             body,
             self.errors.to_dict(),
-            category=category,
-            vehicle=vehicle,
-            model_version=model_version,
-            source_db_sha256=source_db_sha256,
-            code_version=code_version,
-            created_utc=created_utc,
-            extra=extra,
+            provenance,
         )
 
     def _terms(self, slope_deg: FloatArray, load_kg: FloatArray | None) -> list[FloatArray]:

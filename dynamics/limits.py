@@ -60,34 +60,41 @@ PACKAGED_FILES = {
 }
 
 
+@dataclass(frozen=True)
+class FileProvenance:
+    """Where a coefficient file comes from: the category it is filed under, the vehicle, the
+    simulator's model version, the SHA-256 of the source database's content, the code version,
+    the creation time (ISO 8601, UTC) and any ``extra`` top-level keys."""
+
+    category: str
+    vehicle: str
+    model_version: str
+    source_db_sha256: str
+    code_version: str = ""
+    created_utc: str = ""
+    extra: Mapping[str, Any] | None = None
+
+
 def coefficient_file(
-    basis: str,
-    body: dict[str, Any],
-    errors: dict[str, Any],
-    *,
-    category: str,
-    vehicle: str,
-    model_version: str,
-    source_db_sha256: str,
-    code_version: str,
-    created_utc: str,
-    extra: Mapping[str, Any] | None = None,
+    basis: str, body: dict[str, Any], errors: dict[str, Any], provenance: FileProvenance
 ) -> dict[str, Any]:
     """A coefficient file (this module's schema): the common envelope around a model's ``body``
-    (variables, degrees, coefficients and any basis-specific keys) and its ``errors``."""
+    (variables, degrees, coefficients and any basis-specific keys), its ``errors`` and its
+    ``provenance``."""
+    p = provenance
     return {
         "schema": SCHEMA,
         "schema_version": SCHEMA_VERSION,
-        "category": category,
-        "vehicle": vehicle,
-        "model_version": model_version,
+        "category": p.category,
+        "vehicle": p.vehicle,
+        "model_version": p.model_version,
         "basis": basis,
         **body,
         "errors": errors,
-        "source_db_sha256": source_db_sha256,
-        "created_utc": created_utc,
-        "code_version": code_version,
-        **dict(extra or {}),
+        "source_db_sha256": p.source_db_sha256,
+        "created_utc": p.created_utc,
+        "code_version": p.code_version,
+        **dict(p.extra or {}),
     }
 
 

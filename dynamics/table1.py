@@ -16,7 +16,7 @@ import numpy as np
 
 from dynamics import fit, fit_data, fit_eq4, fit_models
 from dynamics.errors import ConfigError
-from dynamics.limits import limits_from_dict
+from dynamics.limits import FileProvenance, limits_from_dict
 
 #: (n1, n2) -> E in % for V1, V2, V3 (paper, Tab. 1)
 PAPER_E_PCT: dict[tuple[int, int], dict[str, float]] = {
@@ -220,31 +220,14 @@ def compare_models(
     use_load = len(degrees) == 3
     variables = ("v_mps", "slope_deg", "load_kg")[: len(degrees)]
     pf = fit.fit_power(cols, cols["a_mps2"], degrees, variables, groups=cols["run_id"], weighting=weighting)
-    lim = limits_from_dict(
-        pf.to_limits_dict(
-            category=label,
-            vehicle=d.vehicle,
-            model_version=d.model_version,
-            source_db_sha256=d.source_sha256,
-            code_version="",
-            created_utc="",
-        )
-    )
+    provenance = FileProvenance(label, d.vehicle, d.model_version, d.source_sha256)
+    lim = limits_from_dict(pf.to_limits_dict(provenance))
 
     def power_predict(x: Any) -> np.ndarray:
         return lim.a_max(x["v_mps"], x.get("slope_deg", 0.0), x.get("load_kg", 0.0))
 
     gs = fit_models.fit_gear_spline(cols, cols["a_mps2"], use_load=use_load)
-    gs_lim = limits_from_dict(
-        gs.to_limits_dict(
-            category=label,
-            vehicle=d.vehicle,
-            model_version=d.model_version,
-            source_db_sha256=d.source_sha256,
-            code_version="",
-            created_utc="",
-        )
-    )
+    gs_lim = limits_from_dict(gs.to_limits_dict(provenance))
 
     def spline_predict(x: Any) -> np.ndarray:
         return gs_lim.a_max(x["v_mps"], x.get("slope_deg", 0.0), x.get("load_kg", 0.0))

@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
 
     from dynamics import database, fit, fit_data
     from dynamics.errors import ConfigError
-    from dynamics.limits import limits_from_dict
+    from dynamics.limits import FileProvenance, limits_from_dict
 
     degrees = fit.parse_degrees(args.degrees)
     variables = ("v_mps", "slope_deg", "load_kg")[: len(degrees)]
@@ -85,13 +85,15 @@ def run(args: argparse.Namespace) -> int:
         )
     category = args.category or (data.category + (f"-{args.load}" if args.load in ("unloaded", "loaded") else ""))
     doc = result.to_limits_dict(
-        category=category,
-        vehicle=data.vehicle,
-        model_version=data.model_version,
-        source_db_sha256=data.source_sha256,
-        code_version=database.code_version(),
-        created_utc=datetime.now(UTC).isoformat(timespec="seconds"),
-        extra={"fit": {"surface": args.surface, "load": args.load, "db": Path(args.db).name}},
+        FileProvenance(
+            category=category,
+            vehicle=data.vehicle,
+            model_version=data.model_version,
+            source_db_sha256=data.source_sha256,
+            code_version=database.code_version(),
+            created_utc=datetime.now(UTC).isoformat(timespec="seconds"),
+            extra={"fit": {"surface": args.surface, "load": args.load, "db": Path(args.db).name}},
+        )
     )
     limits_from_dict(doc, args.out)  # the file must load
     out = Path(args.out)

@@ -13,7 +13,7 @@ import pytest
 
 from dynamics import fit
 from dynamics.errors import ConfigError
-from dynamics.limits import limits_from_dict
+from dynamics.limits import FileProvenance, limits_from_dict
 
 
 def _data(n=3000, seed=0):
@@ -102,12 +102,14 @@ def test_coefficient_file_roundtrip_equals_predict_and_clamps():
     a = 3.0 - 0.04 * x["v_mps"] - 0.17 * x["slope_deg"] - 1e-3 * x["load_kg"] + 1e-4 * x["v_mps"] ** 3 / 50
     f = fit.fit_power(x, a, (6, 1, 1))
     doc = f.to_limits_dict(
-        category="V1",
-        vehicle="car",
-        model_version="m1",
-        source_db_sha256="0" * 64,
-        code_version="c",
-        created_utc="2026-01-01T00:00:00+00:00",
+        FileProvenance(
+            category="V1",
+            vehicle="car",
+            model_version="m1",
+            source_db_sha256="0" * 64,
+            code_version="c",
+            created_utc="2026-01-01T00:00:00+00:00",
+        )
     )
     lim = limits_from_dict(json.loads(json.dumps(doc)))
     x_new = _data(300, seed=4)
@@ -161,7 +163,7 @@ def test_each_weighting_minimizes_its_own_objective():
 def test_weighting_is_written_to_the_coefficient_file_and_checked():
     x, a = _sawtooth_data(500)
     doc = fit.fit_power(x, a, (2, 1, 1), weighting="uniform", k_folds=0).to_limits_dict(
-        category="V1", vehicle="v", model_version="m", source_db_sha256="0", code_version="", created_utc=""
+        FileProvenance(category="V1", vehicle="v", model_version="m", source_db_sha256="0")
     )
     assert doc["weighting"] == "uniform"
     with pytest.raises(ConfigError, match="weighting"):

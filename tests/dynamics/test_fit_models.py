@@ -10,7 +10,7 @@ import pytest
 
 from dynamics import fit, fit_models
 from dynamics.errors import ConfigError
-from dynamics.limits import limits_from_dict
+from dynamics.limits import FileProvenance, limits_from_dict
 
 SHIFTS_MPS = (12.0, 22.0, 33.0)
 M0_KG = 1300.0
@@ -83,9 +83,7 @@ def test_sanity_scores_detect_violations():
 def test_gear_spline_file_roundtrip_and_validation():
     d = _data()
     gs = fit_models.fit_gear_spline(d, d["a_mps2"], k_folds=0)
-    doc = gs.to_limits_dict(
-        category="V1", vehicle="toy", model_version="m", source_db_sha256="", code_version="", created_utc=""
-    )
+    doc = gs.to_limits_dict(FileProvenance(category="V1", vehicle="toy", model_version="m", source_db_sha256=""))
     lim = limits_from_dict(json.loads(json.dumps(doc)))
     np.testing.assert_allclose(lim.a_max(d["v_mps"], d["slope_deg"], d["load_kg"]), gs.predict(d), atol=1e-12)
     out, flagged = lim.a_max_flagged(np.array([100.0, 20.0]), 0.0, 0.0)
