@@ -267,8 +267,6 @@ def fit_power(
     least squares: it minimizes E of Eq. 4 itself (:mod:`dynamics.fit_eq4`), the lowest E any
     coefficients can give with these degrees on these samples."""
     cols, a = _check_inputs(data, a_mps2, variables, degrees)
-    if weighting not in WEIGHTINGS:
-        raise ConfigError("weighting", f"{weighting!r} is not one of {WEIGHTINGS}")
     degs = tuple(int(d) for d in degrees)
     scalings = tuple(Scaling.from_data(name, cols[name]) for name in variables)
     scaled = [s.apply(cols[s.name]) for s in scalings]

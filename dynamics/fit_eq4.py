@@ -159,23 +159,19 @@ def per_group_optima(
     return out
 
 
-def speed_degree_floor(
-    data: Mapping[str, ArrayLike],
-    a_mps2: ArrayLike,
-    n1: int,
-    group_by: Sequence[str],
-    *,
-    speed: str = "v_mps",
-    a_eps_mps2: float = A_EPS_MPS2,
-) -> float:
-    """Lower bound [%] on Eq. 4 for every Eq. 3 polynomial of degree ``n1`` in ``speed``.
+def speed_degree_floor(data: Mapping[str, ArrayLike], a_mps2: ArrayLike, n1: int, group_by: Sequence[str]) -> float:
+    """Lower bound [%] on Eq. 4 for every Eq. 3 polynomial of degree ``n1`` in speed (``v_mps``).
 
     The samples are grouped by the values of the ``group_by`` variables (e.g. slope and load);
     within each group Eq. 3 is a degree-``n1`` polynomial in speed, so the Eq. 4 optimum of each
     group on its own, pooled over the groups, cannot be beaten by any tensor product with any
-    degrees in the ``group_by`` variables. Samples with |a_k| < ``a_eps_mps2`` are not counted,
-    as in E."""
-    optima = per_group_optima(data, a_mps2, n1, group_by, speed=speed, a_eps_mps2=a_eps_mps2)
+    degrees in the ``group_by`` variables. Samples with |a_k| < :data:`A_EPS_MPS2` are not counted,
+    as in E (:func:`per_group_optima` takes other thresholds and speed variables)."""
+    return pooled_E_pct(per_group_optima(data, a_mps2, n1, group_by))
+
+
+def pooled_E_pct(optima: Sequence[GroupOptimum]) -> float:
+    """Eq. 4 [%] over the union of the groups' samples (NaN if there are none)."""
     n = sum(o.index.size for o in optima)
     if n == 0:
         return float("nan")

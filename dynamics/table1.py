@@ -56,8 +56,13 @@ def _cell(
     return out
 
 
-def _parts(conn: sqlite3.Connection, label: str) -> list[tuple[str | None, fit_data.FitData, tuple[str, ...]]]:
-    """(load state, samples, variables) of each fit making up one vehicle's cell."""
+#: one fit of a Table-1 cell: (V3 load state or None, its samples, its variables)
+Part = tuple[str | None, fit_data.FitData, tuple[str, ...]]
+
+
+def fit_parts(conn: sqlite3.Connection, label: str) -> list[Part]:
+    """The fits making up one vehicle's cell: V1, V2 one 3-D fit; V3 the unloaded and the loaded
+    (v, slope) fits. Raises ConfigError if the database holds no runs for ``label``."""
     if label == "V3":
         return [
             (state, fit_data.select(conn, label, load_state=state), ("v_mps", "slope_deg")) for state in V3_LOAD_STATES
@@ -76,17 +81,26 @@ def fit_cell(
     ``E_floor_pct``, the bound no speed degree n1 can beat whatever n2, n3
     (:func:`dynamics.fit_eq4.speed_degree_floor`)."""
     try:
-        return _fit_cell(conn, label, n1, n2, weighting, bounds)
+        return cell_from_parts(fit_parts(conn, label), n1, n2, weighting, bounds)
     except ConfigError:
         return None
 
 
-def _fit_cell(conn: sqlite3.Connection, label: str, n1: int, n2: int, weighting: str, bounds: bool) -> dict[str, Any]:
-    """The cell of :func:`fit_cell`; a bound that cannot be computed is None, the E stays."""
-    errs, preds, trues, mins, parts = [], [], [], [], {}
-    floor_sum, floor_n = 0.0, 0
+def cell_from_parts(
+    parts: list[Part],
+    n1: int,
+    n2: int,
+    weighting: str,
+    bounds: bool,
+    floor_optima: dict[tuple[str | None, int], list[fit_eq4.GroupOptimum]] | None = None,
+) -> dict[str, Any]:
+    """The cell of :func:`fit_cell` from already selected ``parts``; a bound that cannot be
+    computed is None, the E stays. ``floor_optima`` caches the per-group optima of the floor by
+    (load state, n1): they do not depend on n2, so the cells of one vehicle can share them."""
+    cache: dict[tuple[str | None, int], list[fit_eq4.GroupOptimum]] = {} if floor_optima is None else floor_optima
+    errs, preds, trues, mins, optima, states = [], [], [], [], [], {}
     bounds_ok = bounds
-    for state, d, variables in _parts(conn, label):
+    for state, d, variables in parts:
         degrees = (n1, n2) if len(variables) == 2 else (n1, n2, n2)
         c = d.columns
         f = fit.fit_power(c, c["a_mps2"], degrees, variables, groups=c["run_id"], weighting=weighting)
@@ -94,27 +108,26 @@ def _fit_cell(conn: sqlite3.Connection, label: str, n1: int, n2: int, weighting:
         preds.append(f.predict(c))
         trues.append(c["a_mps2"])
         if state is not None:
-            parts[state] = {"E_pct": f.errors.E_pct, "N": f.errors.N}
+            states[state] = {"E_pct": f.errors.E_pct, "N": f.errors.N}
         if not bounds_ok:
             continue
         try:
             best = f
             if weighting != "eq4":
                 best = fit.fit_power(c, c["a_mps2"], degrees, variables, k_folds=0, weighting="eq4")
-            floor = fit_eq4.speed_degree_floor(c, c["a_mps2"], n1, variables[1:])
+            if (state, n1) not in cache:
+                cache[(state, n1)] = fit_eq4.per_group_optima(c, c["a_mps2"], n1, variables[1:])
         except ConfigError:
             bounds_ok = False
             continue
         mins.append(best.predict(c))
-        n_counted = f.errors.N - f.errors.n_near_zero
-        if n_counted > 0 and np.isfinite(floor):
-            floor_sum += floor * n_counted
-            floor_n += n_counted
-    cell = _cell(errs, preds, trues, parts or None)
+        optima.extend(cache[(state, n1)])
+    cell = _cell(errs, preds, trues, states or None)
     if bounds:
         e_min = fit.approximation_error_pct(np.concatenate(mins), np.concatenate(trues))[0] if bounds_ok else None
+        floor = fit_eq4.pooled_E_pct(optima) if bounds_ok else float("nan")
         cell["E_min_pct"] = e_min
-        cell["E_floor_pct"] = floor_sum / floor_n if bounds_ok and floor_n else None
+        cell["E_floor_pct"] = floor if np.isfinite(floor) else None
     return cell
 
 
@@ -126,14 +139,28 @@ def build_table1(
 ) -> dict[str, Any]:
     """``{"rows": [{"n1", "n2", "V1": {"E_pct", "N", ..., "paper_E_pct"}, ...}], "targets": {...},
     "weighting": ...}``; ``weighting`` of the solve, see :func:`dynamics.fit.fit_power`; ``bounds``
-    adds ``E_min_pct`` and ``E_floor_pct`` to every cell (see :func:`fit_cell`)."""
+    adds ``E_min_pct`` and ``E_floor_pct`` to every cell (see :func:`fit_cell`). Each vehicle's
+    samples are read once, and its floors computed once per n1."""
     if weighting not in fit.WEIGHTINGS:
         raise ConfigError("weighting", f"{weighting!r} is not one of {fit.WEIGHTINGS}")
+    parts: dict[str, list[Part] | None] = {}
+    for label in labels:
+        try:
+            parts[label] = fit_parts(conn, label)
+        except ConfigError:
+            parts[label] = None
+    caches: dict[str, dict[tuple[str | None, int], list[fit_eq4.GroupOptimum]]] = {label: {} for label in labels}
     rows = []
     for (n1, n2), paper in PAPER_E_PCT.items():
         row: dict[str, Any] = {"n1": n1, "n2": n2}
         for label in labels:
-            cell = fit_cell(conn, label, n1, n2, weighting, bounds)
+            cell = None
+            label_parts = parts[label]
+            if label_parts is not None:
+                try:
+                    cell = cell_from_parts(label_parts, n1, n2, weighting, bounds, caches[label])
+                except ConfigError:
+                    cell = None
             row[label] = None if cell is None else {**cell, "paper_E_pct": paper[label], "paper_N": PAPER_N[label]}
         rows.append(row)
     return {"rows": rows, "targets": check_targets(rows, labels), "weighting": weighting}

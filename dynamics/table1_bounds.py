@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from dynamics import fit, fit_data, fit_eq4
+from dynamics import fit, fit_eq4, table1
 from dynamics.errors import ConfigError
 
 
@@ -47,40 +47,29 @@ class ExampleRun:
     E_eq3_pct: float
 
 
-def _variables(label: str) -> tuple[str, ...]:
-    return ("v_mps", "slope_deg") if label.startswith("V3") else fit.KNOWN_VARIABLES
-
-
-def _select(conn: sqlite3.Connection, label: str) -> fit_data.FitData:
-    if label.startswith("V3-"):
-        return fit_data.select(conn, "V3", load_state=label.split("-", 1)[1])
-    return fit_data.select(conn, label)
-
-
-def slope_floors(conn: sqlite3.Connection, label: str, n1: int = 6) -> SlopeFloors:
-    """Per-slope Eq. 4 floor of ``label`` (V1, V2, V3-unloaded, V3-loaded) at speed degree ``n1``."""
-    c = _select(conn, label).columns
-    group_by = _variables(label)[1:]
-    optima = fit_eq4.per_group_optima(c, c["a_mps2"], n1, group_by)
-    slopes = np.array(sorted({o.key[0] for o in optima}))
-    floors = []
-    for s in slopes:
-        part = [o for o in optima if o.key[0] == s]
-        n = sum(o.index.size for o in part)
-        floors.append(sum(o.E_pct * o.index.size for o in part) / n)
-    return SlopeFloors(label, n1, slopes, np.array(floors))
+def slope_floors(conn: sqlite3.Connection, label: str, n1: int = 6) -> list[SlopeFloors]:
+    """Per-slope Eq. 4 floor at speed degree ``n1`` of each fit of ``label`` (V1, V2: one; V3: the
+    unloaded and the loaded fit, labelled V3-unloaded and V3-loaded)."""
+    out = []
+    for state, d, variables in table1.fit_parts(conn, label):
+        c = d.columns
+        optima = fit_eq4.per_group_optima(c, c["a_mps2"], n1, variables[1:])
+        slopes = sorted({o.key[0] for o in optima})
+        floors = [fit_eq4.pooled_E_pct([o for o in optima if o.key[0] == s]) for s in slopes]
+        name = label if state is None else f"{label}-{state}"
+        out.append(SlopeFloors(name, n1, np.array(slopes), np.array(floors)))
+    return out
 
 
 def example_run(
     conn: sqlite3.Connection, label: str = "V1", slope_deg: float = 0.0, load_kg: float = 0.0, n1: int = 6
 ) -> ExampleRun:
-    """The samples of one (slope, load) of ``label``, its own best degree-``n1`` polynomial, and
-    the default Eq. 3 fit (degrees (n1, 1, 1), relative weighting) over the whole vehicle."""
-    d = _select(conn, label)
+    """The samples of one (slope, load) of ``label`` (V3: of its unloaded fit), its own best
+    degree-``n1`` polynomial, and the default Eq. 3 fit (degrees (n1, 1[, 1]), relative weighting)
+    over the whole fit."""
+    _, d, variables = table1.fit_parts(conn, label)[0]
     c = d.columns
-    variables = _variables(label)
-    counted = np.abs(c["a_mps2"]) >= fit.A_EPS_MPS2
-    sel = counted & np.isclose(c["slope_deg"], slope_deg)
+    sel = fit_eq4.counted(c["a_mps2"]) & np.isclose(c["slope_deg"], slope_deg)
     if "load_kg" in variables:
         sel &= np.isclose(c["load_kg"], load_kg)
     if not sel.any():
@@ -111,9 +100,9 @@ def figure_inputs(conn: sqlite3.Connection) -> dict[str, Any]:
     """Everything the bounds figure draws besides Table 1: per-slope floors at n1 = 6 for every
     vehicle present, and the V1 example runs at 0° and +6°, unloaded (when V1 is present)."""
     floors = []
-    for label in ("V1", "V2", "V3-unloaded", "V3-loaded"):
+    for label in ("V1", "V2", "V3"):
         try:
-            floors.append(slope_floors(conn, label))
+            floors.extend(slope_floors(conn, label))
         except ConfigError:
             continue
     examples = []

@@ -111,7 +111,7 @@ def test_example_run_and_slope_floors_agree_with_the_floor(tmp_path):
     x = _grid_data()
     a = _sawtooth(x)
     conn = _database_with(tmp_path, x, a)
-    floors = table1_bounds.slope_floors(conn, "V1", n1=4)
+    (floors,) = table1_bounds.slope_floors(conn, "V1", n1=4)
     c = {k: v for k, v in x.items()}
     total = fit_eq4.speed_degree_floor(c, a, 4, ("slope_deg", "load_kg"))
     counts = np.array([np.sum(np.isclose(x["slope_deg"], s)) for s in floors.slope_deg])
