@@ -33,7 +33,7 @@ EVAL_SEED = 200_000
 def simulate_stage() -> None:
     from dynamics import load_vehicle, simulate_speed_up
     from dynamics.commands.simulate import print_table
-    from dynamics.plots import plot_speed_up
+    from dynamics.plots.paper import plot_speed_up
 
     cars = [load_vehicle("v1_pc_si"), load_vehicle("v2_pc_ci")]
     summaries = []

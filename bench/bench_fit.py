@@ -23,9 +23,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from dynamics import database, fit, fit_data, sweep  # noqa: E402
 from dynamics.errors import ConfigError  # noqa: E402
+from dynamics.fit import data as fit_data  # noqa: E402
+from dynamics.fit import eq3 as fit  # noqa: E402
 from dynamics.limits import FileProvenance, limits_from_dict, load_limits  # noqa: E402
+from dynamics.sweep import database  # noqa: E402
+from dynamics.sweep import runner as sweep  # noqa: E402
 
 
 def _synthetic(n: int = 3238) -> dict[str, np.ndarray]:

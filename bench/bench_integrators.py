@@ -22,13 +22,13 @@ import time
 import numpy as np
 
 from dynamics import load_vehicle, simulate_speed_up
-from dynamics.integrate import SCIPY_METHODS, IntegratorOptions
+from dynamics.sim.integrate import SCIPY_METHODS, IntegratorOptions
 
 
 def fixed_step_ms(vehicle) -> float:
     """The automatic fixed step the compiled path uses for this vehicle on the flat [ms]."""
     from dynamics import steady_top_speed_mps
-    from dynamics.integrate import auto_step_s
+    from dynamics.sim.integrate import auto_step_s
 
     return 1000 * auto_step_s(vehicle.tyre.relaxation_length_m, steady_top_speed_mps(vehicle))
 

@@ -27,8 +27,8 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import dynamics  # noqa: E402
-from dynamics import integrate as it  # noqa: E402
-from dynamics.manoeuvre import time_to_speed  # noqa: E402
+from dynamics.sim import integrate as it  # noqa: E402
+from dynamics.sim.manoeuvre import time_to_speed  # noqa: E402
 
 T_COMPARE_S = 40.0
 

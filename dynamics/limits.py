@@ -24,7 +24,7 @@ Variables are any ordered subset of (v_mps, slope_deg, load_kg): a file fitted w
 axis ignores the load argument.
 
 A second basis, ``"basis": "gear_spline"`` (the beyond-the-paper model of
-:mod:`dynamics.fit_models`), stores cubic B-spline coefficients in v, one row per term
+:mod:`dynamics.fit.gear_spline`), stores cubic B-spline coefficients in v, one row per term
 (1, sin α, m_0/(m_0+m_d) − 1), plus ``"spline": {"knots": [...], "degree": 3, "m0_kg": ...}``;
 its variables are (v_mps[, slope_deg[, load_kg]]) and its degrees [3, 1[, 1]].
 
@@ -118,7 +118,7 @@ class AccelerationLimits:
     degrees: tuple[int, ...]
     coefficients: NDArray[np.float64]
     meta: dict[str, Any]
-    #: set for ``basis == "gear_spline"`` files (the beyond-the-paper model, see dynamics.fit_models)
+    #: set for ``basis == "gear_spline"`` files (the beyond-the-paper model, see dynamics.fit.gear_spline)
     spline: GearSplineBasis | None = None
 
     def _scaled(self, v_mps: ArrayLike, slope_deg: ArrayLike, load_kg: ArrayLike) -> tuple[

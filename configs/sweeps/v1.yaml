@@ -5,7 +5,7 @@ name: v1
 category: V1
 vehicle: v1_pc_si            # preset passed to dynamics.load_vehicle
 integrator: compiled
-sampling:                    # see dynamics/sampling.py and docs/fitting.md
+sampling:                    # see dynamics/sim/sampling.py and docs/fitting.md
   v_step_mps: 1.0
   v_launch_mps: 3.0
   shift_settle_s: 0.2

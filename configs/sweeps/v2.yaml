@@ -5,7 +5,7 @@ name: v2
 category: V2
 vehicle: v2_pc_ci            # preset passed to dynamics.load_vehicle
 integrator: compiled
-sampling:                    # see dynamics/sampling.py and docs/fitting.md
+sampling:                    # see dynamics/sim/sampling.py and docs/fitting.md
   v_step_mps: 1.0
   v_launch_mps: 3.0
   shift_settle_s: 0.2

@@ -3,7 +3,7 @@
 # as scraped in the EU Joint Research Centre repository JRCSTU/co2mpas_driver,
 # file co2mpas_driver/db/EuroSegmentCar_cleaned.csv @ 8f3f6102c491770e92ae6708a4e702e07ed359b0,
 # row Category-Item 39393. Every figure below is from that row unless a comment says otherwise;
-# all other parameters come from the passenger_car category defaults (dynamics/defaults.py).
+# all other parameters come from the passenger_car category defaults (dynamics/vehicle/defaults.py).
 name: v2_pc_ci
 category: passenger_car
 engine:
@@ -12,7 +12,7 @@ engine:
   max_power_rpm: 4000     # Fuel Engine-Max power RPM
   max_torque_nm: 200      # Fuel Engine-Max torque
   max_torque_rpm: 1500    # Fuel Engine-Max torque RPM
-  displacement_cc: 1248   # Fuel Engine-Capacity (sets the engine inertia, dynamics/defaults.py)
+  displacement_cc: 1248   # Fuel Engine-Capacity (sets the engine inertia, dynamics/vehicle/defaults.py)
 transmission:
   gear_ratios: [3.91, 2.16, 1.35, 0.97, 0.77]   # Transmission / Gear ratio-Gear Box Ratios
   final_drive: 3.44                             # Transmission / Gear ratio-Final drive

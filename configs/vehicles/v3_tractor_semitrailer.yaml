@@ -3,7 +3,7 @@
 # Powertrain and masses: the spec-sheet form of issue 3 (a Volvo FH 460-class tractor: 338 kW, 2300 N·m,
 # 12-speed I-Shift-type AMT); the gear ratios and the final drive are the issue's figures and were not
 # checked against a manufacturer data sheet in the search corpus (see docs/validation.md, "Tractor-
-# semitrailer (V3): 18-DOF constrained simulator"). Everything not given here comes from dynamics/defaults_truck.py
+# semitrailer (V3): 18-DOF constrained simulator"). Everything not given here comes from dynamics/vehicle/defaults_truck.py
 # (Chrono Kraz geometry, VECTO inertias and shift times, Chrono 315/80R22.5 tyre), each with its source.
 name: v3_tractor_semitrailer
 category: truck_semitrailer

@@ -15,7 +15,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from dynamics.db_export import export_db
+    from dynamics.sweep.export_db import export_db
 
     out_dir = Path(args.out) if args.out else Path(args.db).resolve().parent
     paths = export_db(args.db, out_dir, args.format)

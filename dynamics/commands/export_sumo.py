@@ -26,7 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from dynamics.errors import ConfigError
-    from dynamics.export_sumo import edge_vtype_map, make_vtypes, routes_xml, slope_classes
+    from dynamics.export.sumo import edge_vtype_map, make_vtypes, routes_xml, slope_classes
     from dynamics.limits import load_limits
 
     out = Path(args.out)

@@ -20,8 +20,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from dynamics.export_sumo import slope_classes
-    from dynamics.export_vissim import functions_csv, make_functions
+    from dynamics.export.sumo import slope_classes
+    from dynamics.export.vissim import functions_csv, make_functions
     from dynamics.limits import load_limits
 
     limits = load_limits(args.category)

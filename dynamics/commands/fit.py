@@ -51,9 +51,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from dynamics import database, fit, fit_data
     from dynamics.errors import ConfigError
+    from dynamics.fit import data as fit_data
+    from dynamics.fit import eq3 as fit
     from dynamics.limits import FileProvenance, limits_from_dict
+    from dynamics.sweep import database
 
     degrees = fit.parse_degrees(args.degrees)
     variables = ("v_mps", "slope_deg", "load_kg")[: len(degrees)]
@@ -111,6 +113,6 @@ def run(args: argparse.Namespace) -> int:
 
 def _fit_gear_spline(data: Any, a_mps2: Any, degrees: Any, variables: Any, *, groups: Any, k_folds: int) -> Any:
     """Adapter: the gear_spline model with the load axis iff three variables are asked for."""
-    from dynamics.fit_models import fit_gear_spline
+    from dynamics.fit.gear_spline import fit_gear_spline
 
     return fit_gear_spline(data, a_mps2, use_load=len(variables) == 3, groups=groups, k_folds=k_folds)

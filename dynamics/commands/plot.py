@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--dpi", f"must be within 30..600, got {args.dpi}")
     conn = None
     if args.db is not None:
-        from dynamics.database import connect
+        from dynamics.sweep.database import connect
 
         conn = connect(args.db, create=False)
     try:
@@ -129,8 +129,8 @@ def make_figures(figures: Sequence[str], out_dir: Path, *, conn: sqlite3.Connect
                  integrator: str = "compiled", progress: bool = True) -> list[Path]:
     """Draw ``figures`` (numbers "2".."8") into ``out_dir``; returns the PNG paths in order.
     a(v) figures read ``conn`` (a sweep database) if given, else simulate (with a tqdm bar)."""
-    from dynamics import plots
-    from dynamics.vehicles import load_vehicle
+    from dynamics.plots import paper as plots
+    from dynamics.vehicle.loader import load_vehicle
 
     suffix = MODELS[model]
     cars = {cat: load_vehicle(preset) for cat, preset, _ in CARS}
@@ -172,8 +172,8 @@ def _simulated_curves(figures: Sequence[str], cars: dict[str, Any], integrator: 
                       progress: bool) -> dict[tuple[str, str], list[Any]]:
     from tqdm import tqdm
 
-    from dynamics import plots
-    from dynamics.manoeuvre import simulate_speed_up
+    from dynamics.plots import paper as plots
+    from dynamics.sim.manoeuvre import simulate_speed_up
 
     jobs = [(fig, cat, c) for fig in figures for cat, _, _ in CARS for c in conditions(fig, cars[cat].payload_max_kg)]
     out: dict[tuple[str, str], list[Any]] = {}
@@ -200,7 +200,7 @@ def _latest_run(conn: sqlite3.Connection, category: str, surface: str, slope_deg
 
 def _db_curve(conn: sqlite3.Connection, db_name: str, category: str, c: Condition) -> Any:
     """The samples of the newest run of ``category`` at condition ``c``; ConfigError if none."""
-    from dynamics import plots
+    from dynamics.plots import paper as plots
 
     run_id = _latest_run(conn, category, c.surface, c.slope_deg, c.load_kg)
     if run_id is None:
@@ -235,7 +235,7 @@ def _db_samples(conn: sqlite3.Connection | None, category: str, surface: str, *,
 
 def _surface_panels(fig_no: str, suffix: str, conn: sqlite3.Connection | None) -> list[Any]:
     from dynamics.limits import load_limits
-    from dynamics.plots import SurfacePanel
+    from dynamics.plots.paper import SurfacePanel
 
     def limits(category: str) -> Any:
         if not suffix:
@@ -266,7 +266,7 @@ def _surface_panels(fig_no: str, suffix: str, conn: sqlite3.Connection | None) -
 
 
 def _v3_payload_kg() -> float:
-    from dynamics.vehicles import load_vehicle
+    from dynamics.vehicle.loader import load_vehicle
 
     return float(load_vehicle("v3_tractor_semitrailer").payload_max_kg)
 

@@ -31,7 +31,7 @@ SUMMARY_COLUMNS = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from dynamics.integrate import INTEGRATORS
+    from dynamics.sim.integrate import INTEGRATORS
 
     parser.add_argument("--vehicle", action="append", required=True, metavar="PATH_OR_PRESET",
                         help="preset name (v1_pc_si, v2_pc_ci, ...), YAML file or directory; may repeat")
@@ -62,8 +62,8 @@ def csv_path(out: Path, name: str, many: bool) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    from dynamics.manoeuvre import simulate_speed_up
-    from dynamics.vehicles import expand_vehicle_args, load_vehicle
+    from dynamics.sim.manoeuvre import simulate_speed_up
+    from dynamics.vehicle.loader import expand_vehicle_args, load_vehicle
 
     slope = slope_from_args(args.slope_deg, args.grade_pct)
     paths = expand_vehicle_args(args.vehicle)
@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.json:
         print_table([r.summary for r in results])
     if args.plot is not None:
-        from dynamics.plots import plot_speed_up
+        from dynamics.plots.paper import plot_speed_up
 
         plot_speed_up(vehicles, results, slope, args.load_kg, args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)

@@ -34,7 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from dynamics import sweep
+    from dynamics.sweep import runner as sweep
 
     if args.workers is not None and args.workers < 1:
         raise ConfigError("workers", "must be >= 1")

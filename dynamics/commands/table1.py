@@ -43,8 +43,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from dynamics import database, table1
     from dynamics.errors import ConfigError
+    from dynamics.fit import table1
+    from dynamics.sweep import database
 
     if args.plot and args.no_bounds:
         raise ConfigError("--plot", "draws the bounds; it cannot be combined with --no-bounds")
@@ -52,7 +53,9 @@ def run(args: argparse.Namespace) -> int:
     try:
         table = table1.build_table1(conn, weighting=args.weighting, bounds=not args.no_bounds)
         if args.plot:
-            from dynamics import plots, plots_bounds, table1_bounds
+            from dynamics.fit import table1_bounds
+            from dynamics.plots import bounds as plots_bounds
+            from dynamics.plots import paper as plots
 
             inputs = table1_bounds.figure_inputs(conn)
             fig = plots_bounds.figure_bounds(table, inputs["floors"], inputs["examples"])

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from dynamics import load_vehicle, simulate_speed_up, steady_top_speed_mps
-from dynamics.defaults import AIR_DENSITY_KGPM3, G_MPS2
-from dynamics.integrate import IntegratorOptions
-from dynamics.powertrain import wheel_force_per_gear
-from dynamics.surfaces import SURFACES
+from dynamics.physics.powertrain import wheel_force_per_gear
+from dynamics.sim.integrate import IntegratorOptions
+from dynamics.vehicle.defaults import AIR_DENSITY_KGPM3, G_MPS2
+from dynamics.vehicle.surfaces import SURFACES
 
 
 @pytest.fixture(scope="module")

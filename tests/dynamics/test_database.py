@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dynamics import database
 from dynamics.errors import ConfigError
-from dynamics.sampling import SampleSet
+from dynamics.sim.sampling import SampleSet
+from dynamics.sweep import database
 
 REPO = Path(__file__).resolve().parents[2]
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from dynamics.errors import ConfigError
-from dynamics.export_sumo import (
+from dynamics.export.sumo import (
     PROFILE_TOL_ABS_MPS2,
     PROFILE_TOL_REL,
     SlopeClassSwitcher,

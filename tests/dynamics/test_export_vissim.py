@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from dynamics.errors import ConfigError
-from dynamics.export_sumo import slope_classes
-from dynamics.export_vissim import (
+from dynamics.export.sumo import slope_classes
+from dynamics.export.vissim import (
     COLUMNS,
     VISSIM_GRADIENT_MPS2_PER_PCT,
     com_data_points,

@@ -11,8 +11,8 @@ import time
 import numpy as np
 import pytest
 
-from dynamics import fit
 from dynamics.errors import ConfigError
+from dynamics.fit import eq3 as fit
 from dynamics.limits import FileProvenance, limits_from_dict
 
 

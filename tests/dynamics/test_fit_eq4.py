@@ -1,4 +1,4 @@
-"""Exact minimization of Eq. 4 (dynamics.fit_eq4) and the speed-degree floor: an analytic optimum,
+"""Exact minimization of Eq. 4 (dynamics.fit.eq4) and the speed-degree floor: an analytic optimum,
 optimality against least squares and against perturbations, exact recovery, and the floor bounding
 every tensor degree."""
 
@@ -7,8 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dynamics import fit, fit_eq4
 from dynamics.errors import ConfigError
+from dynamics.fit import eq3 as fit
+from dynamics.fit import eq4 as fit_eq4
 
 
 def _grid_data(seed: int = 1) -> dict[str, np.ndarray]:
@@ -106,7 +107,7 @@ def test_floor_bounds_every_slope_and_load_degree_and_every_solve():
 
 def test_example_run_and_slope_floors_agree_with_the_floor(tmp_path):
     """table1_bounds splits the floor by slope: pooled back over the slopes it is the floor."""
-    from dynamics import table1_bounds
+    from dynamics.fit import table1_bounds
 
     x = _grid_data()
     a = _sawtooth(x)
@@ -154,7 +155,7 @@ def test_an_uncertified_optimum_falls_back_to_the_svd_basis_then_fails_in_one_li
 
 
 def test_table1_cells_carry_the_bounds_for_the_two_v3_load_states(tmp_path):
-    from dynamics import table1
+    from dynamics.fit import table1
 
     x = _grid_data()
     a = _sawtooth(x)
@@ -167,8 +168,8 @@ def test_table1_cells_carry_the_bounds_for_the_two_v3_load_states(tmp_path):
 
 def _database_with(tmp_path, x: dict[str, np.ndarray], a: np.ndarray, category: str = "V1"):
     """A sweep database holding the synthetic samples, one run per (slope, load)."""
-    from dynamics import database
-    from dynamics.sampling import SampleSet
+    from dynamics.sim.sampling import SampleSet
+    from dynamics.sweep import database
 
     conn = database.connect(tmp_path / "syn.db")
     keys = sorted({(float(s), float(m)) for s, m in zip(x["slope_deg"], x["load_kg"], strict=True)})

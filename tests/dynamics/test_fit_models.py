@@ -8,8 +8,9 @@ import json
 import numpy as np
 import pytest
 
-from dynamics import fit, fit_models
 from dynamics.errors import ConfigError
+from dynamics.fit import eq3 as fit
+from dynamics.fit import gear_spline as fit_models
 from dynamics.limits import FileProvenance, limits_from_dict
 
 SHIFTS_MPS = (12.0, 22.0, 33.0)

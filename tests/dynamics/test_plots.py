@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from agents.cli import main
-from dynamics import plots
 from dynamics.commands import plot as plot_cmd
+from dynamics.plots import paper as plots
 
 #: axes per figure: Fig. 2 and the a(v) figures have two panels; the contour figures add a colorbar
 EXPECTED_AXES = {"2": 2, "3": 2, "4": 2, "5": 2, "6": 3, "7": 3, "8": 3}
@@ -59,10 +59,10 @@ def test_surface_style_and_gear_spline(tmp_path: Path, axes_count: dict[str, int
 def _tiny_db(path: Path) -> None:
     """A database with exactly the runs of Fig. 3 (V1 and V2, 4 surfaces, 0°, 0 kg), written by
     the real simulator and sampling rule."""
-    from dynamics.database import RunRecord, connect, write_run
-    from dynamics.manoeuvre import MODEL_VERSION, simulate_speed_up
-    from dynamics.sampling import sample_series
-    from dynamics.vehicles import load_vehicle
+    from dynamics.sim.manoeuvre import MODEL_VERSION, simulate_speed_up
+    from dynamics.sim.sampling import sample_series
+    from dynamics.sweep.database import RunRecord, connect, write_run
+    from dynamics.vehicle.loader import load_vehicle
 
     conn = connect(path)
     for category, preset, _ in plot_cmd.CARS:

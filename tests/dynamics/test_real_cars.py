@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from dynamics import simulate_speed_up
-from dynamics.specsheet import vehicle_from_spec
+from dynamics.vehicle.specsheet import vehicle_from_spec
 
 CARS = yaml.safe_load((Path(__file__).parents[2] / "configs" / "validation" / "real_cars.yaml").read_text())["cars"]
 #: published top speeds of exactly 250 km/h are electronic limiters, not physics

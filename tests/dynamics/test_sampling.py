@@ -1,4 +1,4 @@
-"""The sampling rule of dynamics.sampling: grid speeds, launch and shift exclusion, interpolation."""
+"""The sampling rule of dynamics.sim.sampling: grid speeds, launch and shift exclusion, interpolation."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dynamics.errors import ConfigError
-from dynamics.sampling import SamplingRule, sample_series
+from dynamics.sim.sampling import SamplingRule, sample_series
 
 
 def _ramp(a_of_v, t_end=20.0, dt=0.01, shift=None):

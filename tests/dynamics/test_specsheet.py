@@ -10,7 +10,7 @@ import sys
 import pytest
 
 from dynamics import ConfigError, load_vehicle, simulate_speed_up
-from dynamics.specsheet import vehicle_from_spec
+from dynamics.vehicle.specsheet import vehicle_from_spec
 
 ISSUE_EXAMPLE = {
     "name": "example",
@@ -148,8 +148,8 @@ def _engine_spec(**extra):
 
 
 def test_engine_inertia_follows_the_co2mpas_displacement_formula():
-    from dynamics.defaults import PASSENGER_CAR
-    from dynamics.specsheet import engine_from_spec
+    from dynamics.vehicle.defaults import PASSENGER_CAR
+    from dynamics.vehicle.spec_fields import engine_from_spec
 
     diesel = engine_from_spec(_engine_spec(displacement_cc=1500.0), PASSENGER_CAR)
     petrol = engine_from_spec(_engine_spec(fuel="petrol", displacement_cc=1500.0), PASSENGER_CAR)
@@ -166,16 +166,16 @@ def test_engine_inertia_follows_the_co2mpas_displacement_formula():
 
 @pytest.mark.parametrize("bad", [-1200.0, 0.0, float("nan"), "1.2 l", 1.6, 45_000.0])
 def test_bad_displacement_names_the_field(bad):
-    from dynamics.defaults import PASSENGER_CAR
-    from dynamics.specsheet import engine_from_spec
+    from dynamics.vehicle.defaults import PASSENGER_CAR
+    from dynamics.vehicle.spec_fields import engine_from_spec
 
     with pytest.raises(ConfigError, match="engine.displacement_cc"):
         engine_from_spec(_engine_spec(displacement_cc=bad), PASSENGER_CAR)
 
 
 def test_truck_engine_inertia_uses_vectos_formula_with_a_displacement():
-    from dynamics.defaults_truck import TRUCK_SEMITRAILER, powertrain_view
-    from dynamics.specsheet import engine_from_spec
+    from dynamics.vehicle.defaults_truck import TRUCK_SEMITRAILER, powertrain_view
+    from dynamics.vehicle.spec_fields import engine_from_spec
 
     eng = _engine_spec(max_power_kw=338.0, max_power_rpm=1800.0, max_torque_nm=2300.0, max_torque_rpm=1100.0,
                        displacement_cc=12_800.0)

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from agents.cli import main
-from dynamics import database, sweep
 from dynamics.errors import ConfigError
 from dynamics.limits import load_limits
+from dynamics.sweep import database
+from dynamics.sweep import runner as sweep
 
 
 def test_packaged_grids_parse_and_cover_the_issue_ranges():

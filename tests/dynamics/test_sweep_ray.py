@@ -12,7 +12,8 @@ ray = pytest.importorskip("ray")
 
 import fakes  # noqa: E402
 
-from dynamics import database, sweep  # noqa: E402
+from dynamics.sweep import database  # noqa: E402
+from dynamics.sweep import runner as sweep  # noqa: E402
 
 pytestmark = pytest.mark.ray
 REPO = Path(__file__).resolve().parents[2]

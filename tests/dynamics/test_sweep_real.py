@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dynamics import database, sweep
+from dynamics.sweep import database
+from dynamics.sweep import runner as sweep
 
 pytestmark = pytest.mark.slow
 

@@ -9,15 +9,15 @@ import pytest
 from numba import njit
 
 import dynamics
-from dynamics import integrate as it
-from dynamics import layout as mc
-from dynamics import model_truck as mt
-from dynamics.assemble_truck import truck_setup
-from dynamics.defaults import G_MPS2
 from dynamics.errors import ConfigError
-from dynamics.models import ModelSetup, advance_driveline, model_rhs
-from dynamics.specsheet import vehicle_from_spec
-from dynamics.surfaces import get_surface
+from dynamics.physics import layout as mc
+from dynamics.physics import model_truck as mt
+from dynamics.physics.models import ModelSetup, advance_driveline, model_rhs
+from dynamics.sim import integrate as it
+from dynamics.sim.assemble_truck import truck_setup
+from dynamics.vehicle.defaults import G_MPS2
+from dynamics.vehicle.specsheet import vehicle_from_spec
+from dynamics.vehicle.surfaces import get_surface
 
 ISSUE_SPEC = {
     "category": "truck_semitrailer",
@@ -39,7 +39,7 @@ def v3() -> dynamics.Vehicle:
 @njit(cache=True)
 def _drift_run(model: int, y: np.ndarray, p: np.ndarray, rpm_tab: np.ndarray, tq_tab: np.ndarray,
                ratios: np.ndarray, ctrl: np.ndarray, dt: float, t_end: float) -> float:
-    """RK4 exactly as dynamics.integrate.rk4_run, returning the largest fifth-wheel gap [m] seen."""
+    """RK4 exactly as dynamics.sim.integrate.rk4_run, returning the largest fifth-wheel gap [m] seen."""
     n = y.shape[0]
     k1, k2, k3, k4, tmp = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     diag = np.zeros(mc.N_DIAG)

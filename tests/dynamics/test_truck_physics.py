@@ -11,8 +11,7 @@ import pytest
 import yaml
 
 import dynamics
-from dynamics.defaults import G_MPS2
-from dynamics.truck_validation import (
+from dynamics.validation.truck import (
     crawl_speed,
     distance_between_speeds_m,
     grade_to_deg,
@@ -20,6 +19,7 @@ from dynamics.truck_validation import (
     startability_pct,
     t_0_80_s,
 )
+from dynamics.vehicle.defaults import G_MPS2
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -64,7 +64,7 @@ def test_payload_lowers_acceleration(v3: dynamics.Vehicle) -> None:
     full = dynamics.simulate_speed_up(v3, 0.0, v3.payload_max_kg)
     times = []
     for res in (empty, half, full):
-        t = dynamics.manoeuvre.time_to_speed(res.series["t_s"], res.series["v_mps"], 60.0 / 3.6)
+        t = dynamics.sim.manoeuvre.time_to_speed(res.series["t_s"], res.series["v_mps"], 60.0 / 3.6)
         assert t is not None
         times.append(t)
     print(f"\n0-60 km/h: empty {times[0]:.1f} s, half {times[1]:.1f} s, loaded {times[2]:.1f} s")

@@ -1,0 +1,1 @@
+"""Fitted limits in other simulators' formats: SUMO and PTV Vissim."""

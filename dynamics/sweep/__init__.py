@@ -1,0 +1,1 @@
+"""Grids of speed-up runs on local processes or Ray, the SQLite database and its exports."""

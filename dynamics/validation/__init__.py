@@ -1,0 +1,1 @@
+"""Comparisons with published real-vehicle data: passenger cars and the tractor-semitrailer."""

@@ -1,0 +1,1 @@
+"""Vehicle description: parameter dataclasses, sourced category defaults, spec sheets, presets, surfaces."""

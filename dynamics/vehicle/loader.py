@@ -1,0 +1,72 @@
+"""Find and load vehicle definitions: preset names or YAML paths (spec sheets or full sets)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from dynamics.errors import ConfigError
+from dynamics.vehicle.params import Vehicle
+from dynamics.vehicle.specsheet import vehicle_from_spec
+
+#: folder of the preset vehicle YAML files (override with MAXACCEL_VEHICLE_DIR)
+_REPO_VEHICLES = Path(__file__).resolve().parents[2] / "configs" / "vehicles"
+PRESET_DIR = Path(os.environ.get("MAXACCEL_VEHICLE_DIR", _REPO_VEHICLES))
+
+
+def preset_names() -> list[str]:
+    """Names of the preset vehicles (YAML file stems in :data:`PRESET_DIR`)."""
+    return sorted(p.stem for p in PRESET_DIR.glob("*.yaml"))
+
+
+def read_yaml(path: Path) -> Any:
+    """Parse a YAML file; a syntax error becomes a one-line ConfigError."""
+    try:
+        return yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(str(path), f"invalid YAML{where}") from None
+    except OSError as err:
+        raise ConfigError(str(path), f"cannot read ({err.strerror})") from None
+
+
+def resolve_vehicle_path(path_or_preset: str | os.PathLike[str]) -> Path:
+    """Path of a vehicle YAML given a path or a preset name (``v1_pc_si``, ``V1`` aliases too)."""
+    text = str(path_or_preset)
+    aliases = {"V1": "v1_pc_si", "V2": "v2_pc_ci", "V3": "v3_tractor_semitrailer"}
+    text = aliases.get(text, text)
+    candidate = Path(text)
+    if candidate.is_file():
+        return candidate
+    preset = PRESET_DIR / f"{text}.yaml"
+    if preset.is_file():
+        return preset
+    raise ConfigError(
+        "vehicle", f"{text!r} is neither a file nor a preset; presets: {', '.join(preset_names()) or 'none'}"
+    )
+
+
+def load_vehicle(path_or_preset: str | os.PathLike[str]) -> Vehicle:
+    """Load a vehicle from a YAML path or preset name, filling defaults (see dynamics.vehicle.specsheet)."""
+    path = resolve_vehicle_path(path_or_preset)
+    spec = read_yaml(path)
+    return vehicle_from_spec(spec, origin=path.stem)
+
+
+def expand_vehicle_args(args: list[str]) -> list[Path]:
+    """Expand ``--vehicle`` arguments: a directory stands for every ``*.yaml`` in it."""
+    paths: list[Path] = []
+    for arg in args:
+        p = Path(arg)
+        if p.is_dir():
+            found = sorted(p.glob("*.yaml"))
+            if not found:
+                raise ConfigError("vehicle", f"directory {arg!r} holds no .yaml files")
+            paths.extend(found)
+        else:
+            paths.append(resolve_vehicle_path(arg))
+    return paths
