@@ -6,7 +6,7 @@ Usage::
 
 Both envs run single-process with random actions (seeded), in interleaved rounds (A B A B ...), so
 machine drift hits both alike; resets are included in the time (an episode ends -> reset).
-Reported: env steps/s per env (median over rounds), the ratio, and the targets of issue 6
+Reported: env steps/s per env (median over rounds), the ratio, and the targets
 (>= 200 steps/s, >= 5x intersection-v2). ``--profile`` prints the top functions of a cProfile run
 of the departure env.
 """

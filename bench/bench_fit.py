@@ -1,4 +1,4 @@
-"""Benchmarks of issue 4: a_max evaluation rate, one Eq. 3 fit, and the V1+V2+V3 database build.
+"""Benchmarks of the limits pipeline: a_max evaluation rate, one Eq. 3 fit, and the V1+V2+V3 database build.
 
     .venv/bin/python bench/bench_fit.py [--db runs/maxaccel.db] [--build] [--workers N]
 

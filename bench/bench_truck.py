@@ -1,4 +1,4 @@
-"""Benchmarks of issue 3: the V3 tractor-semitrailer (18 DOF, fifth-wheel constraints).
+"""Benchmarks of the V3 tractor-semitrailer (18 DOF, fifth-wheel constraints).
 
     .venv/bin/python bench/bench_truck.py [--repeats 7] [--reference DOP853 Radau] [--append docs/benchmarks.md]
 
@@ -83,7 +83,7 @@ def main(argv: list[str] | None = None) -> None:
     v3 = dynamics.load_vehicle("v3_tractor_semitrailer")
     lines = [
         "",
-        "## V3 tractor-semitrailer (18 DOF, constrained) — issue 3",
+        "## V3 tractor-semitrailer (18 DOF, constrained)",
         "",
         f"Command: `.venv/bin/python bench/bench_truck.py --append docs/benchmarks.md`; "
         f"{datetime.date.today().isoformat()}, {platform.processor() or platform.machine()}, "

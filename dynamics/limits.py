@@ -221,7 +221,7 @@ def _horner_tensor(coefficients: NDArray[np.float64], scaled: list[NDArray[np.fl
 FAST_EVAL_MIN_SIZE = 256
 
 
-def _compiled_kernel() -> Any:
+def _compiled_kernel() -> Any:  # noqa: C901 - numba kernel: it builds the blocked Horner kernel below
     """The numba kernel, compiled (and cached on disk) on first use; None without numba."""
     global _KERNEL
     if _KERNEL is None:
@@ -232,7 +232,7 @@ def _compiled_kernel() -> Any:
             return None
 
         @numba.njit(cache=True, nogil=True)  # type: ignore[misc]
-        def kernel(x0, x1, x2, lo, hi, center, scale, coef, out, flags):  # type: ignore[no-untyped-def]
+        def kernel(x0, x1, x2, lo, hi, center, scale, coef, out, flags):  # type: ignore[no-untyped-def]  # noqa: C901 - numba kernel: blocked Horner loops over three axes
             # Blocks of 512 points: clamp and scale into small buffers, then nested Horner with the
             # point loop innermost (SIMD-friendly). A length-1 input is broadcast.
             n = out.size
@@ -391,8 +391,8 @@ def _fast_eval(
     return out.reshape(shape), flags.reshape(shape)
 
 
-def limits_from_dict(data: dict[str, Any], origin: str = "<dict>") -> AccelerationLimits:
-    """Validate a parsed coefficient file and build the evaluator. Raises ConfigError."""
+def _check_header(data: Any, origin: str) -> None:
+    """Schema, version, required keys and basis of a parsed coefficient file. Raises ConfigError."""
     if not isinstance(data, dict) or data.get("schema") != SCHEMA:
         raise ConfigError(origin, f"not a maxaccel coefficient file (schema must be {SCHEMA!r})")
     if data.get("schema_version") != SCHEMA_VERSION:
@@ -405,18 +405,26 @@ def limits_from_dict(data: dict[str, Any], origin: str = "<dict>") -> Accelerati
             raise ConfigError(f"{origin}: {key}", "missing")
     if data.get("basis", "power") not in ("power", "gear_spline"):
         raise ConfigError(f"{origin}: basis", f"unknown basis {data.get('basis')!r}")
-    variables = []
-    for i, var in enumerate(data["variables"]):
-        name = var.get("name")
-        if name not in KNOWN_VARIABLES:
-            raise ConfigError(f"{origin}: variables[{i}].name", f"{name!r} is not one of {KNOWN_VARIABLES}")
-        lo, hi = (float(x) for x in var["domain"])
-        scale = float(var.get("scale", 1.0))
-        if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
-            raise ConfigError(f"{origin}: variables[{i}].domain", f"{var['domain']!r} is not an interval")
-        if not (np.isfinite(scale) and scale > 0):
-            raise ConfigError(f"{origin}: variables[{i}].scale", "must be a positive number")
-        variables.append(LimitVariable(name, str(var.get("unit", "")), (lo, hi), float(var.get("center", 0.0)), scale))
+
+
+def _variable_from_dict(var: dict[str, Any], i: int, origin: str) -> LimitVariable:
+    """One entry of a coefficient file's ``variables``: known name, finite ordered domain, positive scale."""
+    name = var.get("name")
+    if name not in KNOWN_VARIABLES:
+        raise ConfigError(f"{origin}: variables[{i}].name", f"{name!r} is not one of {KNOWN_VARIABLES}")
+    lo, hi = (float(x) for x in var["domain"])
+    scale = float(var.get("scale", 1.0))
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
+        raise ConfigError(f"{origin}: variables[{i}].domain", f"{var['domain']!r} is not an interval")
+    if not (np.isfinite(scale) and scale > 0):
+        raise ConfigError(f"{origin}: variables[{i}].scale", "must be a positive number")
+    return LimitVariable(name, str(var.get("unit", "")), (lo, hi), float(var.get("center", 0.0)), scale)
+
+
+def limits_from_dict(data: dict[str, Any], origin: str = "<dict>") -> AccelerationLimits:
+    """Validate a parsed coefficient file and build the evaluator. Raises ConfigError."""
+    _check_header(data, origin)
+    variables = [_variable_from_dict(var, i, origin) for i, var in enumerate(data["variables"])]
     degrees = tuple(int(d) for d in data["degrees"])
     coefficients = np.asarray(data["coefficients"], dtype=np.float64)
     if data.get("basis") == "gear_spline":

@@ -1,4 +1,4 @@
-# The central experiment of maxaccel (issue 7): train under stock and realistic limits, evaluate
+# The central experiment of maxaccel: train under stock and realistic limits, evaluate
 # every policy and the baselines under both, on the test conditions below.
 # Reproduce: maxaccel experiment --config configs/experiments/departure_limits.yaml
 name: departure_limits

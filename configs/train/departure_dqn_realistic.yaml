@@ -1,4 +1,4 @@
-# DQN on the departure benchmark under realistic limits (issue 7: PPO and SAC continuous, DQN discrete).
+# DQN on the departure benchmark under realistic limits (the benchmark's algorithms: PPO and SAC continuous, DQN discrete).
 # Reproduce: maxaccel train --config configs/train/departure_dqn_realistic.yaml --seed S
 env_id: maxaccel/IntersectionDeparture-v0
 env_kwargs:

@@ -1,5 +1,5 @@
 # PPO on the intersection-departure benchmark, trained under realistic acceleration limits on the
-# training distribution of issue 7: grades −4 … +8 %, ego category V1/V2/V3, random load.
+# experiment's training distribution: grades −4 … +8 %, ego category V1/V2/V3, random load.
 # Reproduce: maxaccel train --config configs/train/departure_ppo_realistic.yaml --seed S
 env_id: maxaccel/IntersectionDeparture-v0
 env_kwargs:
@@ -11,7 +11,7 @@ env_kwargs:
     ego_load_kg: random
 algo: ppo
 policy: MlpPolicy
-total_timesteps: 360000   # 240k until 2026-12-12 session 2 (docs/results/README.md, "Budget matters")
+total_timesteps: 360000   # budget history: docs/results/README.md, "Budget matters"
 n_envs: 1
 vec_env: dummy   # two runs train side by side on the 2 cores; subproc works too
 normalize: {obs: true, reward: false}

@@ -2,7 +2,7 @@
 # Every figure below was seen in a search result at the cited URL. Unit conversions are
 # exact (1 mph = 1.609344 km/h, 1 lb = 0.45359237 kg) and shown next to the original units.
 #
-# STATUS (2026-12-12, session 2): the US Highway Capacity Manual, 7th edition (TRB 2022), was read
+# STATUS: the US Highway Capacity Manual, 7th edition (TRB 2022), was read
 # in a public markdown transcription of its chapters 12, 25 and 26 (GitHub
 # crosstraffic/transportations-library, files chap12.md / chap25.md / chap26.md at commit
 # 4a77c4d64a8207b9b0352b70a02451ad716b1473), together with the same repository's digitisation of
@@ -56,7 +56,7 @@ crawl_speeds:
     note: "'Can maintain 65 mph fully laden up a 5 percent grade.' Electric truck, manufacturer claim - not representative of a diesel 40 t combination; kept for completeness only."
 
 gradeability: []
-  # Session 2 (2026-12-12): still nothing quantitative for a 40 t combination. Second-hand only
+  # Still nothing quantitative for a 40 t combination. Second-hand only
   # (another project's notes on GitHub, primary text not read, so NOT used as a comparator):
   # Regulation (EU) No 1230/2012, Annex I part C (N2/N3): towing vehicles "shall be capable of
   # starting five times within five minutes at an up-hill gradient of at least 12%" at the
@@ -124,7 +124,7 @@ references_without_values:
   - "SAE 2012-01-0597 Low Speed Acceleration of Tractor-Semitrailers Equipped with Automated Transmissions (Volvo VNL, Freightliner Cascadia, loaded/empty) - http://www.hcei.ca/news/?p=9"
   - "Danaher, McDonough, Donaldson (SAE WCX 2019) Two Phase Heavy Truck Acceleration Model (review of 268 tests) - https://kineticorp.com/two-phase-heavy-truck-acceleration-model/"
   - "Australian NTC Performance-Based Standards Scheme - The Standards and Vehicle Assessment Rules (startability, gradeability, acceleration capability levels) - https://1library.net/document/qmv2p49q-performance-based-standards-scheme-standards-vehicle-assessment-rules.html"
-  # added with issue 3 (V3 simulator): further sources found, numeric content again not readable
+  # further sources found, numeric content again not readable
   - "Harwood D.W. et al. (2003) Review of Truck Characteristics as Factors in Roadway Design, NCHRP Report 505 (Appendix D: field estimates of truck weight-to-power ratios; Appendix E: truck speed profile model) - https://nap.nationalacademies.org/read/23379/chapter/15"
   - "Yu B. (2005) Modeling Truck Motion along Grade Sections, PhD dissertation, Virginia Tech (TRUCKSIM, AASHTO/HCM curves) - https://documents.pub/document/modeling-truck-motion-along-grade-sections-2-vehicle-dynamics-model-111-3.html"
   - "TxDOT Roadway Design Manual 4.8.1: AASHTO critical lengths of grade for a 200-lb/hp truck, entering speed 70 mph (figure only) - https://www.txdot.gov/manuals/des/rdw/chapter-4--basic-design-criteria/4-8-vertical-alignment/4-8-1-grades.html"

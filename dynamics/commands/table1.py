@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from typing import Any
 
 HELP = "rebuild the paper's Table 1 (E of Eq. 4 vs degrees) from the database"
 DEFAULT_DB = "runs/maxaccel.db"
@@ -40,9 +41,67 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def run(args: argparse.Namespace) -> int:
+#: the model comparison of ``--compare``: (vehicle, Eq. 3 degrees, V3 load state)
+COMPARED_FITS = (("V1", (6, 1, 1), None), ("V2", (6, 1, 1), None), ("V3", (6, 1), "unloaded"), ("V3", (6, 1), "loaded"))
+
+
+def _plot_bounds(conn: Any, table: dict[str, Any], path: str) -> Any:
+    """Write the Table 1 bounds figure to ``path``; returns the path written."""
     from pathlib import Path
 
+    from dynamics.fit import table1_bounds
+    from dynamics.plots import bounds as plots_bounds
+    from dynamics.plots import paper as plots
+
+    inputs = table1_bounds.figure_inputs(conn)
+    fig = plots_bounds.figure_bounds(table, inputs["floors"], inputs["examples"])
+    return plots.save_figure(fig, Path(path), dpi=110)
+
+
+def _comparison(conn: Any, weighting: str) -> list[dict[str, Any]]:
+    """Rows of the model comparison for every vehicle the database holds."""
+    from dynamics.errors import ConfigError
+    from dynamics.fit import table1
+
+    rows: list[dict[str, Any]] = []
+    for label, degrees, state in COMPARED_FITS:
+        try:
+            rows += table1.compare_models(conn, label, degrees, state, weighting=weighting)
+        except ConfigError:
+            continue
+    return rows
+
+
+def _print_text(table: dict[str, Any], comparison: list[dict[str, Any]], bounds: bool) -> None:
+    """The table, the target checks and the comparison as text."""
+    from dynamics.fit import table1
+
+    print(f"objective of the solve (--weighting): {table['weighting']}")
+    if bounds:
+        print(
+            "[min: lowest E of any coefficients with the cell's degrees; floor: lowest E of any Eq. 3"
+            " with the row's n1, whatever n2, n3 (docs/fitting.md)]"
+        )
+    print(table1.format_table1(table))
+    print()
+    for label, t in table["targets"].items():
+        bound = ""
+        if "E_min_at_6_1_pct" in t:
+            bound = (
+                f" (attainable minimum {t['E_min_at_6_1_pct']:.2f} %,"
+                f" floor for n1 = 6 {table1.format_pct(t['E_floor_at_n1_6_pct'])} %)"
+            )
+        print(
+            f"{label}: E falls with n1: {t['E_falls_with_n1']};"
+            f" E <= 5 % at (6,1): {t['E_le_5pct_at_6_1']}{bound};"
+            f" below the paper in {t['below_paper_cells']}/{t['cells']} cells"
+        )
+    if comparison:
+        print()
+        print(table1.format_comparison(comparison))
+
+
+def run(args: argparse.Namespace) -> int:
     from dynamics.errors import ConfigError
     from dynamics.fit import table1
     from dynamics.sweep import database
@@ -52,61 +111,17 @@ def run(args: argparse.Namespace) -> int:
     conn = database.connect(args.db, create=False)
     try:
         table = table1.build_table1(conn, weighting=args.weighting, bounds=not args.no_bounds)
-        if args.plot:
-            from dynamics.fit import table1_bounds
-            from dynamics.plots import bounds as plots_bounds
-            from dynamics.plots import paper as plots
-
-            inputs = table1_bounds.figure_inputs(conn)
-            fig = plots_bounds.figure_bounds(table, inputs["floors"], inputs["examples"])
-            written = plots.save_figure(fig, Path(args.plot), dpi=110)
-        comparison = []
-        if args.compare:
-            for label, degrees, state in (
-                ("V1", (6, 1, 1), None),
-                ("V2", (6, 1, 1), None),
-                ("V3", (6, 1), "unloaded"),
-                ("V3", (6, 1), "loaded"),
-            ):
-                try:
-                    comparison += table1.compare_models(conn, label, degrees, state, weighting=args.weighting)
-                except ConfigError:
-                    continue
+        written = _plot_bounds(conn, table, args.plot) if args.plot else None
+        comparison = _comparison(conn, args.weighting) if args.compare else []
     finally:
         conn.close()
     if args.json:
-        out = {
-            "rows": [{k: v for k, v in r.items()} for r in table["rows"]],
-            "targets": table["targets"],
-            "weighting": table["weighting"],
-        }
+        out = {"rows": list(table["rows"]), "targets": table["targets"], "weighting": table["weighting"]}
         if args.compare:
             out["comparison"] = comparison
         print(json.dumps(out, indent=1))
     else:
-        print(f"objective of the solve (--weighting): {table['weighting']}")
-        if not args.no_bounds:
-            print(
-                "[min: lowest E of any coefficients with the cell's degrees; floor: lowest E of any Eq. 3"
-                " with the row's n1, whatever n2, n3 (docs/fitting.md)]"
-            )
-        print(table1.format_table1(table))
-        print()
-        for label, t in table["targets"].items():
-            bound = ""
-            if "E_min_at_6_1_pct" in t:
-                bound = (
-                    f" (attainable minimum {t['E_min_at_6_1_pct']:.2f} %,"
-                    f" floor for n1 = 6 {table1.format_pct(t['E_floor_at_n1_6_pct'])} %)"
-                )
-            print(
-                f"{label}: E falls with n1: {t['E_falls_with_n1']};"
-                f" E <= 5 % at (6,1): {t['E_le_5pct_at_6_1']}{bound};"
-                f" below the paper in {t['below_paper_cells']}/{t['cells']} cells"
-            )
-        if comparison:
-            print()
-            print(table1.format_comparison(comparison))
+        _print_text(table, comparison, bounds=not args.no_bounds)
     if args.plot:
         print(f"wrote {written}", file=sys.stderr if args.json else sys.stdout)
     return 0

@@ -21,7 +21,7 @@ that is most of the paper's 3–8 % error.
 * Without a load axis (V3 unloaded or loaded) the last term is dropped.
 
 Coefficients are found by linear least squares, as for Eq. 3. :func:`physical_sanity` scores
-any model on the four sanity checks of issue 4.
+any model on four physical sanity checks (see its docstring).
 """
 
 from __future__ import annotations
@@ -171,6 +171,32 @@ def _design(knots: FloatArray, v: FloatArray, terms: Sequence[FloatArray]) -> Fl
     return np.hstack([basis * w[:, None] for w in terms])
 
 
+def _search_m0(
+    build: Callable[[float | None], FloatArray], a: FloatArray, n_basis: int, m0_grid_kg: ArrayLike | None
+) -> float:
+    """The reference mass m0 [kg] of the grid whose design gives the smallest residual."""
+    grid = np.geomspace(300.0, 100000.0, 36) if m0_grid_kg is None else np.asarray(m0_grid_kg, float)
+    best, m0_best = np.inf, float(grid[0])
+    for m0 in grid:
+        design = build(float(m0))
+        resid = float(np.sum((design @ _solve_penalized(design, a, n_basis) - a) ** 2))
+        if resid < best:
+            best, m0_best = resid, float(m0)
+    return m0_best
+
+
+def _cross_validated_error_pct(
+    design: FloatArray, a: FloatArray, n_basis: int, folds: NDArray[np.int64], k_folds: int, a_eps_mps2: float
+) -> float:
+    """E [%] of Eq. 4 with every sample predicted by the fit without its fold."""
+    cv_pred = np.empty_like(a)
+    for f in range(k_folds):
+        test = folds == f
+        if test.any() and not test.all():
+            cv_pred[test] = design[test] @ _solve_penalized(design[~test], a[~test], n_basis)
+    return approximation_error_pct(cv_pred, a, a_eps_mps2)[0]
+
+
 @single_blas_thread
 def fit_gear_spline(
     data: Mapping[str, ArrayLike],
@@ -208,27 +234,14 @@ def fit_gear_spline(
             terms.append(m0 / (m0 + load) - 1.0)
         return _design(knots, v_c, terms)
 
-    m0_best: float | None = None
-    if load is not None:
-        grid = np.geomspace(300.0, 100000.0, 36) if m0_grid_kg is None else np.asarray(m0_grid_kg, float)
-        best = np.inf
-        for m0 in grid:
-            design = build(float(m0))
-            resid = float(np.sum((design @ _solve_penalized(design, a, n_basis) - a) ** 2))
-            if resid < best:
-                best, m0_best = resid, float(m0)
+    m0_best = None if load is None else _search_m0(build, a, n_basis, m0_grid_kg)
     design = build(m0_best)
     coef = _solve_penalized(design, a, n_basis)
     pred = design @ coef
     cv_e: float | None = None
     if k_folds >= 2:
         folds = fold_ids(a.size, k_folds, groups if groups is not None else data["run_id"])
-        cv_pred = np.empty_like(a)
-        for f in range(k_folds):
-            test = folds == f
-            if test.any() and not test.all():
-                cv_pred[test] = design[test] @ _solve_penalized(design[~test], a[~test], n_basis)
-        cv_e = approximation_error_pct(cv_pred, a, a_eps_mps2)[0]
+        cv_e = _cross_validated_error_pct(design, a, n_basis, folds, k_folds, a_eps_mps2)
     e_pct, n_zero = approximation_error_pct(pred, a, a_eps_mps2)
     err = pred - a
     errors = FitErrors(

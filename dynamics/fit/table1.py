@@ -170,7 +170,7 @@ def build_table1(
 
 
 def check_targets(rows: list[dict[str, Any]], labels: tuple[str, ...]) -> dict[str, Any]:
-    """Issue-4 targets: E falls with n1; E <= 5 % at (6, 1); below the paper in every cell."""
+    """The Table 1 checks of docs/fitting.md: E falls with n1; E <= 5 % at (6, 1); below the paper in every cell."""
     out: dict[str, Any] = {}
     for label in labels:
         cells = {(r["n1"], r["n2"]): r[label] for r in rows if r.get(label)}

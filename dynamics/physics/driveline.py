@@ -131,7 +131,7 @@ def gear_acceleration(
 
 
 @kernel
-def shift_choice(
+def shift_choice(  # noqa: C901 - numba kernel: the gear search stays one compiled loop
     t: float,
     y: np.ndarray,
     p: np.ndarray,

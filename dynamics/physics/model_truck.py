@@ -128,7 +128,7 @@ N_TRUCK_PARAMS = _S + 23
 
 
 @kernel
-def truck_rhs(
+def truck_rhs(  # noqa: C901 - numba kernel: the 18-DOF equations of motion in one compiled function
     t: float,
     y: np.ndarray,
     p: np.ndarray,

@@ -388,16 +388,10 @@ def run_python_rk4(
     return np.array(rows), model.ctrl
 
 
-def run_scipy(
-    setup: ModelSetup, method: str, stop: StopRule, opts: IntegratorOptions
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """``solve_ivp`` with driveline switches as terminal events and restarts at each one."""
-    model = _PythonModel(setup)
-    window = max(1, int(round(ACCEL_WINDOW_S / opts.record_dt_s)))
-    y = setup.y0.copy()
-    t = 0.0
-    rows = [model.row(t, y)]
-    next_record = opts.record_dt_s
+def _scipy_events(
+    model: _PythonModel, setup: ModelSetup, stop: StopRule
+) -> list[Callable[[float, NDArray[np.float64]], float]]:
+    """Terminal events of ``solve_ivp``, in this order: a driveline switch, the stop speed, roll-back."""
 
     def ev_switch(tt: float, yy: NDArray[np.float64]) -> float:
         return model.switch(tt, yy)
@@ -412,16 +406,44 @@ def run_scipy(
     for fn, direction in zip(events, (1.0, 1.0, -1.0), strict=True):
         fn.terminal = True  # type: ignore[attr-defined]
         fn.direction = direction  # type: ignore[attr-defined]
+    return events
 
+
+def _record_times(t: float, t_end: float, next_record: float, record_dt_s: float) -> NDArray[np.float64]:
+    """The record instants [s] in (t, t_end], on the fixed record grid, from ``next_record`` on."""
+    n_rec = int(math.floor((t_end + 1e-9) / record_dt_s))
+    grid = np.arange(int(round(next_record / record_dt_s)), n_rec + 1) * record_dt_s
+    return grid[(grid > t) & (grid <= t_end)].astype(np.float64, copy=False)
+
+
+def _nudge_past_switch(model: _PythonModel, t: float, y: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
+    """The root lies a hair before the switch: step past it with tiny RK4 steps."""
+    for _ in range(200):
+        y = model.rk4_step(t, y, 1e-5)
+        t += 1e-5
+        if model.update(t, y):
+            break
+    return t, y
+
+
+def run_scipy(
+    setup: ModelSetup, method: str, stop: StopRule, opts: IntegratorOptions
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``solve_ivp`` with driveline switches as terminal events and restarts at each one."""
+    model = _PythonModel(setup)
+    window = max(1, int(round(ACCEL_WINDOW_S / opts.record_dt_s)))
+    y = setup.y0.copy()
+    t = 0.0
+    rows = [model.row(t, y)]
+    next_record = opts.record_dt_s
+    events = _scipy_events(model, setup, stop)
     chunk_s = 2.0
     while t < stop.t_max_s - 1e-9:
         for _ in range(100):
             if not model.update(t, y):
                 break
         t_end = min(stop.t_max_s, t + chunk_s)
-        n_rec = int(math.floor((t_end + 1e-9) / opts.record_dt_s))
-        grid = np.arange(int(round(next_record / opts.record_dt_s)), n_rec + 1) * opts.record_dt_s
-        grid = grid[(grid > t) & (grid <= t_end)]
+        grid = _record_times(t, t_end, next_record, opts.record_dt_s)
         sol = solve_ivp(
             model.rhs,
             (t, t_end),
@@ -435,29 +457,21 @@ def run_scipy(
         )
         if sol.status < 0:
             raise RuntimeError(f"solve_ivp({method}) failed at t={t:.3f} s: {sol.message}")
-        halted = False
         for k in range(sol.t.size if grid.size else 0):
             rows.append(model.row(float(sol.t[k]), sol.y[:, k]))
             next_record = sol.t[k] + opts.record_dt_s
             if _stop_now(model, rows, stop, window, float(sol.t[k])):
-                halted = True
-                break
-        if halted:
+                return np.array(rows), model.ctrl
+        if sol.status == 0:
+            t, y = float(sol.t[-1]), sol.y[:, -1].copy()
+            continue
+        which = _first_event(sol)
+        t, y = float(sol.t_events[which][0]), sol.y_events[which][0].copy()
+        if which in (1, 2):
+            rows.append(model.row(t, y))
             break
-        t = float(sol.t[-1]) if sol.status == 0 else float(sol.t_events[_first_event(sol)][0])
-        y = sol.y[:, -1].copy() if sol.status == 0 else sol.y_events[_first_event(sol)][0].copy()
-        if sol.status == 1:
-            which = _first_event(sol)
-            if which in (1, 2):
-                rows.append(model.row(t, y))
-                break
-            if not model.update(t, y):
-                # the root lies a hair before the switch: nudge past it with tiny RK4 steps
-                for _ in range(200):
-                    y = model.rk4_step(t, y, 1e-5)
-                    t += 1e-5
-                    if model.update(t, y):
-                        break
+        if not model.update(t, y):
+            t, y = _nudge_past_switch(model, t, y)
     return np.array(rows), model.ctrl
 
 

@@ -124,6 +124,18 @@ def grid_for(vehicle: str) -> SweepGrid:
         raise
 
 
+def _block_from_dict(b: Any, i: int, where: str) -> GridBlock:
+    """Block ``i`` of a grid file: surfaces (default dry asphalt) and the slope and load axes."""
+    if not isinstance(b, dict):
+        raise ConfigError(f"{where}: blocks[{i}]", "must be a mapping")
+    surfaces = b.get("surface", ["dry_asphalt"])
+    surfaces = [surfaces] if isinstance(surfaces, str) else list(surfaces)
+    for axis in ("slope_deg", "load_kg"):
+        if axis not in b:
+            raise ConfigError(f"{where}: blocks[{i}].{axis}", "missing")
+    return GridBlock(str(b.get("name", f"block{i}")), tuple(str(s) for s in surfaces), b["slope_deg"], b["load_kg"])
+
+
 def load_grid(name_or_path: str) -> SweepGrid:
     """Parse and validate a grid file. Raises ConfigError."""
     path = find_grid(name_or_path)
@@ -136,20 +148,7 @@ def load_grid(name_or_path: str) -> SweepGrid:
     for key in ("category", "vehicle", "blocks"):
         if key not in data:
             raise ConfigError(f"{path.name}: {key}", "missing")
-    blocks = []
-    for i, b in enumerate(data["blocks"] or []):
-        if not isinstance(b, dict):
-            raise ConfigError(f"{path.name}: blocks[{i}]", "must be a mapping")
-        surfaces = b.get("surface", ["dry_asphalt"])
-        surfaces = [surfaces] if isinstance(surfaces, str) else list(surfaces)
-        for axis in ("slope_deg", "load_kg"):
-            if axis not in b:
-                raise ConfigError(f"{path.name}: blocks[{i}].{axis}", "missing")
-        blocks.append(
-            GridBlock(
-                str(b.get("name", f"block{i}")), tuple(str(s) for s in surfaces), b["slope_deg"], b["load_kg"]
-            )
-        )
+    blocks = [_block_from_dict(b, i, path.name) for i, b in enumerate(data["blocks"] or [])]
     if not blocks:
         raise ConfigError(f"{path.name}: blocks", "empty")
     grid = SweepGrid(

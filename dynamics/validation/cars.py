@@ -56,8 +56,8 @@ def medians(rows: list[dict[str, Any]]) -> tuple[float, float, float]:
     return float(np.median(np.abs(t))), float(np.mean(t)), float(np.median(np.abs(v)))
 
 
-#: the passenger-car defaults as shipped in session 1, before the sourced replacements of session 2
-SESSION1_DEFAULTS: dict[str, Any] = {
+#: the unsourced passenger-car estimates that the public tools' defaults replaced (history in docs/validation.md)
+UNSOURCED_ESTIMATES: dict[str, Any] = {
     "engine_inertia_base_kgm2": 0.15,
     "engine_inertia_per_litre_kgm2": 0.0,
     "engine_inertia_diesel_factor": 1.0,
@@ -67,9 +67,9 @@ SESSION1_DEFAULTS: dict[str, Any] = {
 }
 
 SENSITIVITY: list[tuple[str, dict[str, Any]]] = [
-    ("all three session-1 estimates (inertia 0.15, shift 0.5 s, converter 2.0 / 0.85)", SESSION1_DEFAULTS),
+    ("all three unsourced estimates (inertia 0.15, shift 0.5 s, converter 2.0 / 0.85)", UNSOURCED_ESTIMATES),
     (
-        "engine inertia fixed 0.15 kg·m², no displacement formula (session-1 default)",
+        "engine inertia fixed 0.15 kg·m², no displacement formula (unsourced estimate)",
         {"engine_inertia_base_kgm2": 0.15, "engine_inertia_per_litre_kgm2": 0.0, "engine_inertia_diesel_factor": 1.0},
     ),
     ("CO2MPAS inertia without the ×2 for diesel engines", {"engine_inertia_diesel_factor": 1.0}),
@@ -81,7 +81,7 @@ SENSITIVITY: list[tuple[str, dict[str, Any]]] = [
             "engine_inertia_diesel_factor": 1.0,
         },
     ),
-    ("manual shift 0.5 s (session-1 default; default 0.2 s)", {"shift_time_manual_s": 0.5}),
+    ("manual shift 0.5 s (unsourced estimate; default 0.2 s)", {"shift_time_manual_s": 0.5}),
     ("manual shift 0.3 s", {"shift_time_manual_s": 0.3}),
     ("manual shift 0.1 s", {"shift_time_manual_s": 0.1}),
     ("clutch engagement 0.5 s (default 0.3 s)", {"clutch_engage_s": 0.5}),
@@ -92,7 +92,7 @@ SENSITIVITY: list[tuple[str, dict[str, Any]]] = [
     ),
     ("relaxation length 0.1 m (default 0.3 m)", {"relaxation_length_m": 0.1}),
     (
-        "converter 2.0 / 0.85 (session-1 estimate; default CO2MPAS 1.9 / 0.87)",
+        "converter 2.0 / 0.85 (unsourced estimate; default CO2MPAS 1.9 / 0.87)",
         {"converter_stall_torque_ratio": 2.0, "converter_coupling_speed_ratio": 0.85},
     ),
     ("drag coefficient 0.30 (default 0.32)", {"cd": 0.30}),

@@ -1,7 +1,6 @@
 """Validation runs of the tractor-semitrailer (V3): crawl speeds, gradeability, 0-80 km/h, a(v).
 
-Reproduce every number and the figure of docs/validation.md, section "Tractor-semitrailer (V3):
-18-DOF constrained simulator (issue 3)"::
+Reproduce every number and the figure of docs/validation.md, section "Tractor-semitrailer (V3)"::
 
     .venv/bin/python -m dynamics.validation.truck            # table to stdout
     .venv/bin/python -m dynamics.validation.truck --figure docs/figures/v3_payload_av.png

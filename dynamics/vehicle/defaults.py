@@ -142,9 +142,8 @@ PASSENGER_CAR = CategoryDefaults(
     # ADVISOR's passenger-car (PNGV) acceleration-test default, advisor/gui/AccelFigControl.m (read in
     # the public copy github.com/sateesh12/impact-of-uc-on-li-ion @ e274847):
     # "vinf.accel_test.param.gb_shift_delay=0.2" ("delay time during a shift in which no torque can
-    # be transmitted"). Until 2026-12-12 (session 2) this was 0.5 s, the fast end of "the average
-    # manual car driver takes between 500 ms and 1 s" (Wikipedia, "Shift time"); manufacturers'
-    # 0-100 km/h figures are driven by test drivers, not average drivers (docs/validation.md).
+    # be transmitted"). Manufacturers' 0-100 km/h figures are driven by test drivers, not average
+    # drivers ("between 500 ms and 1 s", Wikipedia, "Shift time"); see docs/validation.md.
     shift_time_manual_s=0.2,
     # Power shift with torque kept (VECTO: 0 s interruption for current AT gearboxes).
     shift_time_automatic_s=0.0,

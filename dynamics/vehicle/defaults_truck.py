@@ -211,7 +211,8 @@ TRUCK_SEMITRAILER = TruckDefaults(
     # Road-speed limiter of heavy goods vehicles (N3): 90 km/h, Council Directive 92/6/EEC as
     # amended by Directive 2002/85/EC, Art. 3.
     road_speed_limit_kmh=90.0,
-    # Issue 3: skip-shifting allowed where it gives more acceleration.
+    # Skip-shifting allowed: the shared shift strategy picks the gear of highest quasi-static
+    # acceleration, not only the next one (docs/model.md, "Powertrain, shifts and hooks").
     allow_skip_shift=True,
     # ESTIMATE: heavy-duty diesel idle 600 rpm (docs/parameter_sources.md §11, unsourced).
     idle_rpm_diesel=600.0,

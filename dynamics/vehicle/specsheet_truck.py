@@ -52,15 +52,8 @@ def _tyre(model: str, radius_m: float, tyre: Mapping[str, Any], d: TruckDefaults
     )
 
 
-def truck_from_spec(spec: Mapping[str, Any], origin: str = "spec", d: TruckDefaults = TRUCK_SEMITRAILER) -> Vehicle:
-    """Build the tractor-semitrailer :class:`Vehicle` from a spec-sheet mapping (see module doc)."""
-    name = str(spec.get("name") or origin)
-    pt = powertrain_view(d)
-    eng = section(spec, "engine")
-    tr = section(spec, "transmission")
-    wheels = section(spec, "wheels")
-    body = section(spec, "body")
-    tyre = section(spec, "tyre", required=False)
+def _trailer_section(spec: Mapping[str, Any], body: Mapping[str, Any]) -> Mapping[str, Any]:
+    """The ``trailer`` block, with the truck's own allowed fields in ``trailer`` and ``body``."""
     trailer = spec.get("trailer")
     if not isinstance(trailer, Mapping):
         raise ConfigError("trailer", "missing: a truck_semitrailer needs a trailer block {empty_mass_kg, payload_kg}")
@@ -71,7 +64,11 @@ def truck_from_spec(spec: Mapping[str, Any], origin: str = "spec", d: TruckDefau
             raise ConfigError(field, f"unknown field; allowed: {', '.join(sorted(allowed))}")
     if "load" in spec:
         raise ConfigError("load", "a truck_semitrailer carries its load on the trailer: use trailer.payload_kg")
+    return trailer
 
+
+def _wheels_and_tyre_model(wheels: Mapping[str, Any], tyre: Mapping[str, Any]) -> tuple[float, str]:
+    """Dynamic tyre radius [m] (driven rear axles) and the tyre model's name."""
     choice(wheels, "driven_axle", "wheels", ("rear",))
     r = number(wheels, "dynamic_radius_m", "wheels")
     if not 0.35 <= r <= 0.65:
@@ -79,6 +76,20 @@ def truck_from_spec(spec: Mapping[str, Any], origin: str = "spec", d: TruckDefau
     model = tyre.get("model", "pacejka")
     if model not in ("pacejka", "dugoff"):
         raise ConfigError("tyre.model", f"must be pacejka or dugoff, got {model!r}")
+    return r, str(model)
+
+
+def truck_from_spec(spec: Mapping[str, Any], origin: str = "spec", d: TruckDefaults = TRUCK_SEMITRAILER) -> Vehicle:
+    """Build the tractor-semitrailer :class:`Vehicle` from a spec-sheet mapping (see module doc)."""
+    name = str(spec.get("name") or origin)
+    pt = powertrain_view(d)
+    eng = section(spec, "engine")
+    tr = section(spec, "transmission")
+    wheels = section(spec, "wheels")
+    body = section(spec, "body")
+    tyre = section(spec, "tyre", required=False)
+    trailer = _trailer_section(spec, body)
+    r, model = _wheels_and_tyre_model(wheels, tyre)
 
     # ---- tractor ----
     curb = number(body, "curb_mass_kg", "body")

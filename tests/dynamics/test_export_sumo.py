@@ -29,7 +29,7 @@ from dynamics.export.sumo import (
 )
 from dynamics.limits import load_limits
 
-#: agreement required between SUMO's achieved acceleration and the fitted a_max (issue 8): 5 %,
+#: agreement required between SUMO's achieved acceleration and the fitted a_max: 5 %,
 #: which is larger than SUMO's documented deviation for this set-up (linear interpolation of the
 #: table, bounded here by PROFILE_TOL_REL = 0.5 %, and one explicit update per step).
 SUMO_TOL_REL = 0.05

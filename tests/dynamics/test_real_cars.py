@@ -40,7 +40,7 @@ def test_top_speed_median_error_meets_the_three_percent_target(errors):
 
 
 def test_zero_to_hundred_median_error_meets_the_six_percent_target(errors):
-    # Measured 4.4 % with the sourced defaults of 2026-12-12 session 2 (docs/validation.md).
+    # Measured value and its command: docs/validation.md.
     assert np.median(np.abs(errors[0])) <= 0.06
 
 

@@ -12,7 +12,7 @@ import pytest
 from dynamics import ConfigError, load_vehicle, simulate_speed_up
 from dynamics.vehicle.specsheet import vehicle_from_spec
 
-ISSUE_EXAMPLE = {
+SPEC_EXAMPLE = {
     "name": "example",
     "category": "passenger_car",
     "engine": {"fuel": "petrol", "max_power_kw": 81, "max_power_rpm": 5500, "max_torque_nm": 205,
@@ -24,7 +24,7 @@ ISSUE_EXAMPLE = {
 
 
 def test_minimal_spec_sheet_is_filled_from_category_defaults():
-    vehicle = vehicle_from_spec(ISSUE_EXAMPLE)
+    vehicle = vehicle_from_spec(SPEC_EXAMPLE)
     # curb mass plus the 75 kg driver, as catalogues measure 0-100 km/h
     assert vehicle.mass_without_load_kg == pytest.approx(1175 + 75)
     assert vehicle.engine.max_power_kw == 81
@@ -38,7 +38,7 @@ def test_minimal_spec_sheet_is_filled_from_category_defaults():
 
 
 def test_eu_mass_convention_adds_no_driver():
-    spec = copy.deepcopy(ISSUE_EXAMPLE)
+    spec = copy.deepcopy(SPEC_EXAMPLE)
     spec["body"]["mass_convention"] = "eu"
     assert vehicle_from_spec(spec).mass_without_load_kg == pytest.approx(1175)
 
@@ -51,7 +51,7 @@ def test_presets_load(preset):
 
 
 def mutate(path: str, value):
-    spec = copy.deepcopy(ISSUE_EXAMPLE)
+    spec = copy.deepcopy(SPEC_EXAMPLE)
     node = spec
     keys = path.split(".")
     for key in keys[:-1]:

@@ -16,7 +16,7 @@ from dynamics.sweep import database
 from dynamics.sweep import runner as sweep
 
 
-def test_packaged_grids_parse_and_cover_the_issue_ranges():
+def test_packaged_grids_parse_and_cover_the_paper_ranges():
     for name in ("v1", "v2", "v3"):
         grid = sweep.load_grid(name)
         specs = sweep.expand_grid(grid, payload_max_kg=500.0)

@@ -19,7 +19,7 @@ from dynamics.vehicle.defaults import G_MPS2
 from dynamics.vehicle.specsheet import vehicle_from_spec
 from dynamics.vehicle.surfaces import get_surface
 
-ISSUE_SPEC = {
+V3_SPEC = {
     "category": "truck_semitrailer",
     "engine": {"fuel": "diesel", "max_power_kw": 338, "max_power_rpm": 1800, "max_torque_nm": 2300,
                "max_torque_rpm": 1100},
@@ -143,8 +143,8 @@ def test_drift_without_baumgarte_also_small(v3: dynamics.Vehicle) -> None:
     assert worst < 1e-6
 
 
-def test_issue_spec_form_and_payload_override() -> None:
-    v = vehicle_from_spec(ISSUE_SPEC, "issue3")
+def test_v3_spec_form_and_payload_override() -> None:
+    v = vehicle_from_spec(V3_SPEC, "v3_spec")
     assert v.category == "truck_semitrailer" and v.trailer is not None
     assert v.trailer.payload_kg == 20000
     assert v.mass_without_load_kg == pytest.approx(7500 + 75 + 7000)
@@ -157,13 +157,13 @@ def test_issue_spec_form_and_payload_override() -> None:
 
 
 def test_spec_errors() -> None:
-    bad = dict(ISSUE_SPEC, trailer={"empty_mass_kg": 7000, "payload": 1})
+    bad = dict(V3_SPEC, trailer={"empty_mass_kg": 7000, "payload": 1})
     with pytest.raises(ConfigError, match="trailer.payload"):
         vehicle_from_spec(bad)
     with pytest.raises(ConfigError, match="trailer"):
-        vehicle_from_spec({k: v for k, v in ISSUE_SPEC.items() if k != "trailer"})
+        vehicle_from_spec({k: v for k, v in V3_SPEC.items() if k != "trailer"})
     with pytest.raises(ConfigError, match="driven_axle"):
-        vehicle_from_spec(dict(ISSUE_SPEC, wheels={"dynamic_radius_m": 0.49, "driven_axle": "front"}))
+        vehicle_from_spec(dict(V3_SPEC, wheels={"dynamic_radius_m": 0.49, "driven_axle": "front"}))
 
 
 def test_v3_config_is_40t_loaded(v3: dynamics.Vehicle) -> None:

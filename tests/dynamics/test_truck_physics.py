@@ -141,8 +141,8 @@ def _published_distance_runs() -> list[dict[str, object]]:
 
 @pytest.mark.parametrize("entry", _published_distance_runs(), ids=lambda e: f"{e['speed_to_kmh']}kmh")
 def test_published_acceleration_distance(v3: dynamics.Vehicle, entry: dict[str, object]) -> None:
-    """Distance to accelerate between two speeds on the flat against the HCM TT curve (no target in
-    the issue; reported). The HCM model has constant peak power and no gear shifts, so the model,
+    """Distance to accelerate between two speeds on the flat against the HCM TT curve (no target
+    set; reported). The HCM model has constant peak power and no gear shifts, so the model,
     which shifts with 1 s AMT interruptions, must not be shorter by more than 5 %, and a gap above
     30 % would mean a physics error rather than shift losses."""
     mass = float(entry["weight_to_power_kg_per_kw"]) * v3.engine.max_power_kw  # type: ignore[arg-type]

@@ -1,0 +1,50 @@
+"""The numba cache key covers the kernel sources of every sub-package."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numba
+
+from dynamics.physics import kernels
+
+PACKAGE = Path(kernels.__file__).resolve().parents[1]
+
+
+def _copy(tmp_path: Path) -> Path:
+    root = tmp_path / "dynamics"
+    shutil.copytree(PACKAGE, root, ignore=shutil.ignore_patterns("__pycache__", "data"))
+    return root
+
+
+def test_the_cache_folder_is_keyed_by_the_kernel_sources() -> None:
+    assert Path(numba.config.CACHE_DIR).name == kernels.kernel_source_hash()
+
+
+def test_a_changed_kernel_in_a_sub_package_changes_the_key(tmp_path: Path) -> None:
+    root = _copy(tmp_path)
+    before = kernels.kernel_source_hash(root)
+    tyre = root / "physics" / "tyre.py"
+    assert b"@kernel" in tyre.read_bytes()
+    tyre.write_text(tyre.read_text() + "\n# changed\n")
+    assert kernels.kernel_source_hash(root) != before
+
+
+def test_a_new_kernel_module_deeper_in_the_tree_changes_the_key(tmp_path: Path) -> None:
+    root = _copy(tmp_path)
+    before = kernels.kernel_source_hash(root)
+    extra = root / "physics" / "extra"
+    extra.mkdir()
+    source = "from dynamics.physics.kernels import kernel\n\n\n@kernel\ndef f(x):\n    return x\n"
+    (extra / "brake.py").write_text(source)
+    assert kernels.kernel_source_hash(root) != before
+
+
+def test_a_change_outside_the_kernels_keeps_the_key(tmp_path: Path) -> None:
+    root = _copy(tmp_path)
+    before = kernels.kernel_source_hash(root)
+    eq3 = root / "fit" / "eq3.py"
+    assert b"@kernel" not in eq3.read_bytes()
+    eq3.write_text(eq3.read_text() + "\n# changed\n")
+    assert kernels.kernel_source_hash(root) == before
