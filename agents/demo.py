@@ -15,6 +15,7 @@ evaluation budget per cell (default 30, which keeps the demo under 5 minutes on 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
@@ -31,6 +32,7 @@ EVAL_SEED = 200_000
 
 
 def simulate_stage() -> None:
+    """Full-throttle speed-ups of the three vehicles, printed as a table and plotted."""
     from dynamics import load_vehicle, simulate_speed_up
     from dynamics.commands.simulate import print_table
     from dynamics.plots.paper import plot_speed_up
@@ -49,6 +51,7 @@ def simulate_stage() -> None:
 
 
 def limits_stage() -> None:
+    """a_max(v) [m/s²] from the shipped coefficient files for a few grades and loads."""
     import numpy as np
 
     from dynamics import load_limits
@@ -61,58 +64,54 @@ def limits_stage() -> None:
         print(f"{cat}, {slope:4.1f}°, {load:7.0f} kg     " + "  ".join(f"{x:9.2f}" for x in a))
 
 
+def _env_config(spec: str, config: dict[str, Any]) -> dict[str, Any]:
+    """The env config of a demo cell: a policy's training config (a baseline's: the defaults) with ``config``."""
+    from agents.baselines import BASELINE_PREFIX
+    from agents.policies import resolve_policy
+
+    if spec.startswith(BASELINE_PREFIX):
+        return config
+    meta = json.loads(resolve_policy(spec).meta.read_text())
+    return {**meta["config"]["env_kwargs"].get("config", {}), **config}
+
+
 def evaluate_stage(episodes: int) -> list[dict[str, Any]]:
-    import gymnasium as gym
+    """Every shipped policy and baseline under stock and realistic limits on every demo condition."""
+    from agents.baselines import BASELINE_PREFIX, ENV_ID
+    from agents.evaluate import evaluate_policy
+    from agents.policies import shipped_names
 
-    import envs  # noqa: F401
-    from agents.evaluate import run_episodes, summarize
-    from agents.experiment import BaselineActor
-    from agents.policies import load_policy, shipped_names
-
-    env_id = "maxaccel/IntersectionDeparture-v0"
     missing = [p for p in POLICIES if p.split(":", 1)[1] not in shipped_names()]
     if missing:
         print(f"(shipped policies missing: {', '.join(missing)}; evaluating the baselines only)", file=sys.stderr)
+    specs = [p for p in POLICIES if p not in missing] + [BASELINE_PREFIX + b for b in BASELINES]
+    print(f"\n== 3-5. {ENV_ID}: {episodes} seeded episodes per cell ==", flush=True)
     rows = []
-    jobs = [(p, None) for p in POLICIES if p not in missing] + [(f"baseline:{b}", b) for b in BASELINES]
-    print(f"\n== 3-5. {env_id}: {episodes} seeded episodes per cell ==", flush=True)
     for cond, overrides in CONDITIONS.items():
         for limits in ("stock", "realistic"):
             config = {"acceleration_limits": limits, "action_type": "continuous", **overrides}
-            for name, baseline in jobs:
-                actor: Any
-                if baseline is None:
-                    policy = load_policy(name)
-                    base = dict(policy.meta["config"]["env_kwargs"].get("config", {}))
-                    kwargs = {"config": {**base, **config}}
-
-                    def policy_actor(obs: Any, info: dict[str, Any], policy: Any = policy) -> Any:
-                        return policy.act(obs)
-
-                    actor = policy_actor
-                else:
-                    kwargs = {"config": config}
-                    actor = BaselineActor(baseline, kwargs)
-                def make_env(kwargs: dict[str, Any] = kwargs) -> Any:
-                    return gym.make(env_id, **kwargs)
-
-                results = run_episodes(make_env, actor, [EVAL_SEED], episodes)
-                s = summarize(results)
-                rows.append({"condition": cond, "limits": limits, "policy": name, **s})
+            for spec in specs:
+                kwargs = {"config": _env_config(spec, config)}
+                summary = evaluate_policy(spec, ENV_ID, kwargs, seeds=[EVAL_SEED], episodes=episodes)
+                rows.append({"condition": cond, "limits": limits, **summary})
     return rows
 
 
 def print_comparison(rows: list[dict[str, Any]]) -> None:
+    """Success, collisions and time to clear of every demo cell."""
+    from agents.evaluate import format_value
+
     header = f"{'condition':<24} {'limits':<10} {'policy':<26} {'success':>8} {'collisions':>10} {'clear [s]':>9}"
     print(header)
     print("-" * len(header))
     for r in rows:
-        clear = "-" if r["time_to_clear_s"] is None else f"{r['time_to_clear_s']:.1f}"
+        clear = format_value(r["time_to_clear_s"], "{:.1f}")
         print(f"{r['condition']:<24} {r['limits']:<10} {r['policy']:<26} {r['success_rate']:>8.0%} "
               f"{r['collision_rate']:>10.0%} {clear:>9}")
 
 
 def plot_comparison(rows: list[dict[str, Any]], out: Path) -> None:
+    """Grouped bars of success and collision rate [%] per demo cell."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -139,26 +138,17 @@ def plot_comparison(rows: list[dict[str, Any]], out: Path) -> None:
 
 def gif_stage(out: Path) -> None:
     """One departure episode of the realistic-trained policy (or the physics-aware rule) as a GIF."""
-    import gymnasium as gym
     import imageio.v2 as imageio
 
-    import envs  # noqa: F401
-    from agents.experiment import BaselineActor
-    from agents.policies import load_policy, shipped_names
+    from agents.baselines import BASELINE_PREFIX, ENV_ID
+    from agents.evaluate import make_env, resolve_actor
+    from agents.policies import shipped_names
 
+    spec = "shipped:realistic-ppo" if "realistic-ppo" in shipped_names() else BASELINE_PREFIX + "physics_aware"
     config = {"acceleration_limits": "realistic", "action_type": "continuous", **CONDITIONS["loaded V3, +6 % upgrade"]}
-    actor: Any
-    if "realistic-ppo" in shipped_names():
-        policy = load_policy("shipped:realistic-ppo")
-        config = {**policy.meta["config"]["env_kwargs"].get("config", {}), **config}
-
-        def policy_actor(obs: Any, info: dict[str, Any]) -> Any:
-            return policy.act(obs)
-
-        actor = policy_actor
-    else:
-        actor = BaselineActor("physics_aware", {"config": config})
-    env = gym.make("maxaccel/IntersectionDeparture-v0", config=config, render_mode="rgb_array")
+    kwargs = {"config": _env_config(spec, config)}
+    actor, _, _ = resolve_actor(spec, ENV_ID, kwargs)
+    env = make_env(ENV_ID, {**kwargs, "render_mode": "rgb_array"})
     obs, info = env.reset(seed=EVAL_SEED)
     frames: list[Any] = [env.render()]
     done = False

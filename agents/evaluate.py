@@ -1,134 +1,231 @@
-"""Evaluate a policy (or any actor) on seeded episodes and aggregate the benchmark's metrics.
+"""The one episode runner and summary of every evaluation (``maxaccel evaluate``, ``maxaccel baselines``,
+``maxaccel experiment`` and the demo).
 
-Episode ``i`` of evaluation seed ``s`` is reset with seed ``s + i``, so the same seeds give the same
-episodes for every policy. Metrics per episode (from the environment's ``info``):
+An *actor* maps ``(observation, info)`` to an action of the env's action space; ``info`` is the
+env's info dict of the previous step (of the reset at the first step). An actor with a ``reset()``
+method is reset before every episode. Trained policies (:class:`agents.policies.LoadedPolicy`) and
+the rule baselines (:mod:`agents.baselines`) are actors; :func:`evaluate_policy` accepts either by
+name. Episode ``i`` of evaluation seed ``s`` is reset with seed ``s + i``, so the same seeds give
+the same episodes for every actor.
 
-* ``is_success``, ``crashed`` (bool) → success and collision rates;
-* ``time_to_clear_s`` [s] (mean over successful episodes);
-* ``max_decel_imposed_mps2`` [m/s²] on priority vehicles, ``jerk_rms`` [m/s³] of the ego;
-* ``accel_at_bound`` per step → share of steps at the acceleration bound [%].
+Metrics of :func:`summarize`, read from ``info`` at each episode's last step (and ``accel_at_bound``
+at every step). This table is the only definition; every command and report uses these names.
+
+========================== ====== ==================================================================
+key                        unit   definition
+========================== ====== ==================================================================
+``episodes``               \\-     number of episodes
+``success_rate``           [0, 1] share of episodes with ``is_success`` (arrived at the configured exit)
+``success_ci95``           [0, 1] 95 % Wilson score interval of ``success_rate``, ``[low, high]``
+``collision_rate``         [0, 1] share of episodes with ``crashed`` (ego crash)
+``collision_ci95``         [0, 1] 95 % Wilson score interval of ``collision_rate``
+``red_violation_rate``     [0, 1] share of episodes with ``red_light_violation``
+``timeout_rate``           [0, 1] share of episodes that ended truncated (time limit reached)
+``time_to_clear_s``        s      mean over the *successful* episodes of ``time_to_clear_s`` (start
+                                  until the ego's rear passes the end of the junction area; a
+                                  successful episode has always cleared, so no value is censored)
+``max_decel_imposed_mps2`` m/s²   mean over episodes of ``max_decel_imposed_mps2`` (largest
+                                  deceleration of a priority vehicle attributable to the ego, 0 if none)
+``jerk_rms``               m/s³   mean over episodes of the ego's RMS jerk ``jerk_rms``
+``pct_steps_at_bound``     %      100 × policy steps with ``accel_at_bound`` / all policy steps,
+                                  pooled over the episodes
+``mean_return``            \\-     mean over episodes of the undiscounted sum of rewards
+========================== ====== ==================================================================
+
+**Missing values** are NaN: a metric the env does not report (e.g. ``jerk_rms`` of a highway env),
+a mean with no episode to average (``time_to_clear_s`` without a success), and per episode
+``time_to_clear_s`` of an ego that never cleared (the env reports the elapsed time there, flagged by
+``cleared``). :func:`to_json` writes NaN as ``null``.
 """
 
 from __future__ import annotations
 
+import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+from scipy import stats
 
-Actor = Callable[[Any, dict[str, Any]], Any]
+Actor = Callable[[Any, Mapping[str, Any]], Any]
 
 
 @dataclass(frozen=True)
 class EpisodeResult:
-    """One evaluation episode."""
+    """One evaluation episode, from ``info`` at its last step (see the module docstring; NaN: not reported)."""
 
-    seed: int
-    success: bool
-    crashed: bool
-    time_to_clear_s: float
-    max_decel_imposed_mps2: float
-    jerk_rms: float
-    steps: int
-    steps_at_bound: int
-    ret: float
+    seed: int  #: the episode's reset seed
+    success: bool  #: ``is_success``
+    crashed: bool  #: ``crashed``
+    red_light_violation: bool  #: ``red_light_violation``
+    truncated: bool  #: ended by the time limit
+    time_to_clear_s: float  #: [s] ``time_to_clear_s``; NaN if the ego never cleared
+    max_decel_imposed_mps2: float  #: [m/s²] ``max_decel_imposed_mps2``
+    jerk_rms: float  #: [m/s³] ``jerk_rms``
+    steps: int  #: policy steps
+    steps_at_bound: int  #: policy steps with ``accel_at_bound``
+    episode_return: float  #: undiscounted sum of rewards
 
 
-def _float(info: dict[str, Any], key: str) -> float:
+def _float(info: Mapping[str, Any], key: str) -> float:
+    """``info[key]`` as a float; ``math.nan`` when the env does not report it."""
     value = info.get(key)
-    try:
-        return float(value) if value is not None else math.nan
-    except (TypeError, ValueError):
-        return math.nan
+    return math.nan if value is None else float(value)
 
 
-def run_episode(env: Any, actor: Actor, seed: int, max_steps: int = 10_000) -> EpisodeResult:
-    """Run one episode with ``actor(obs, info) -> action`` from ``env.reset(seed=seed)`` (an actor with a
-    ``reset()`` method is reset first)."""
+def _episode_result(seed: int, info: Mapping[str, Any], truncated: bool, steps: int, steps_at_bound: int,
+                    episode_return: float) -> EpisodeResult:
+    """The :class:`EpisodeResult` of an episode whose last step returned ``info``."""
+    return EpisodeResult(
+        seed=seed, success=bool(info.get("is_success", False)), crashed=bool(info.get("crashed", False)),
+        red_light_violation=bool(info.get("red_light_violation", False)), truncated=truncated,
+        time_to_clear_s=_float(info, "time_to_clear_s") if info.get("cleared", True) else math.nan,
+        max_decel_imposed_mps2=_float(info, "max_decel_imposed_mps2"), jerk_rms=_float(info, "jerk_rms"),
+        steps=steps, steps_at_bound=steps_at_bound, episode_return=episode_return,
+    )
+
+
+def run_episode(env: Any, actor: Actor, seed: int) -> EpisodeResult:
+    """Run one episode of ``env`` with ``actor`` from ``env.reset(seed=seed)`` until it terminates or truncates."""
     reset = getattr(actor, "reset", None)
     if callable(reset):
         reset()
     obs, info = env.reset(seed=seed)
-    ret, steps, at_bound = 0.0, 0, 0
-    done = False
-    while not done and steps < max_steps:
+    episode_return, steps, at_bound = 0.0, 0, 0
+    terminated = truncated = False
+    while not (terminated or truncated):
         obs, reward, terminated, truncated, info = env.step(actor(obs, info))
-        ret += float(reward)
+        episode_return += float(reward)
         steps += 1
         at_bound += int(bool(info.get("accel_at_bound", False)))
-        done = bool(terminated or truncated)
-    return EpisodeResult(
-        seed=seed, success=bool(info.get("is_success", False)), crashed=bool(info.get("crashed", False)),
-        time_to_clear_s=_float(info, "time_to_clear_s"), max_decel_imposed_mps2=_float(info, "max_decel_imposed_mps2"),
-        jerk_rms=_float(info, "jerk_rms"), steps=steps, steps_at_bound=at_bound, ret=ret,
-    )
+    return _episode_result(seed, info, bool(truncated), steps, at_bound, episode_return)
 
 
-def run_episodes(make_env: Callable[[], Any], actor: Actor, seeds: Sequence[int], episodes: int,
-                 progress: bool = False) -> list[EpisodeResult]:
-    """``episodes`` episodes for each evaluation seed (seed s → resets s, s+1, …)."""
-    env = make_env()
-    results = []
-    total = len(seeds) * episodes
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=total, desc="episodes", unit="ep")
-    try:
-        for s in seeds:
-            for i in range(episodes):
-                results.append(run_episode(env, actor, int(s) + i))
-                if bar is not None:
-                    bar.update(1)
-    finally:
-        env.close()
-        if bar is not None:
-            bar.close()
-    return results
-
-
-def _nanmean(values: list[float]) -> float | None:
-    arr = np.array([v for v in values if not math.isnan(v)], dtype=float)
-    return float(arr.mean()) if arr.size else None
-
-
-def summarize(results: Sequence[EpisodeResult]) -> dict[str, Any]:
-    """Aggregate metrics of a list of episodes (rates in [0, 1], the rest as means)."""
-    n = len(results)
-    steps = sum(r.steps for r in results)
-    successes = [r for r in results if r.success]
-    return {
-        "episodes": n,
-        "success_rate": sum(r.success for r in results) / n if n else None,
-        "collision_rate": sum(r.crashed for r in results) / n if n else None,
-        "time_to_clear_s": _nanmean([r.time_to_clear_s for r in successes]),
-        "max_decel_imposed_mps2": _nanmean([r.max_decel_imposed_mps2 for r in results]),
-        "jerk_rms": _nanmean([r.jerk_rms for r in results]),
-        "pct_steps_at_bound": 100.0 * sum(r.steps_at_bound for r in results) / steps if steps else None,
-        "mean_return": float(np.mean([r.ret for r in results])) if n else None,
-    }
-
-
-def evaluate_policy(policy_spec: str, env_id: str | None = None, env_kwargs: dict[str, Any] | None = None,
-                    seeds: Sequence[int] = (1000,), episodes: int = 100, progress: bool = False) -> dict[str, Any]:
-    """Evaluate ``policy_spec`` (``shipped:NAME`` or a run) on ``env_kwargs`` (default: its training ones)."""
+def make_env(env_id: str, env_kwargs: Mapping[str, Any]) -> Any:
+    """``gym.make(env_id, **env_kwargs)`` with the maxaccel ids registered."""
     import gymnasium as gym
 
     import envs  # noqa: F401  (registers the maxaccel ids)
+
+    return gym.make(env_id, **env_kwargs)
+
+
+def run_episodes(actor: Actor, env_id: str, env_kwargs: Mapping[str, Any], seeds: Sequence[int], episodes: int,
+                 progress: bool = False) -> list[EpisodeResult]:
+    """``episodes`` episodes for each evaluation seed (seed ``s`` → resets ``s, s + 1, …``) on one env."""
+    from tqdm import tqdm
+
+    episode_seeds = [int(s) + i for s in seeds for i in range(episodes)]
+    env = make_env(env_id, env_kwargs)
+    try:
+        return [run_episode(env, actor, seed)
+                for seed in tqdm(episode_seeds, desc="episodes", unit="ep", disable=not progress)]
+    finally:
+        env.close()
+
+
+def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of the proportion ``k / n`` (NaN, NaN without trials)."""
+    if n == 0:
+        return (math.nan, math.nan)
+    ci = stats.binomtest(k, n).proportion_ci(confidence_level=confidence, method="wilson")
+    return (float(ci.low), float(ci.high))
+
+
+def _mean(values: Sequence[float]) -> float:
+    """Mean of the non-NaN ``values``; NaN if there are none."""
+    present = [v for v in values if not math.isnan(v)]
+    return float(np.mean(present)) if present else math.nan
+
+
+def _rate(flags: Sequence[bool]) -> float:
+    """Share of true ``flags``; NaN for no flags."""
+    return sum(flags) / len(flags) if flags else math.nan
+
+
+def summarize(results: Sequence[EpisodeResult]) -> dict[str, Any]:
+    """The metrics of the module docstring over ``results``."""
+    n = len(results)
+    successes = [r.success for r in results]
+    crashes = [r.crashed for r in results]
+    steps = sum(r.steps for r in results)
+    return {
+        "episodes": n,
+        "success_rate": _rate(successes),
+        "success_ci95": wilson_interval(sum(successes), n),
+        "collision_rate": _rate(crashes),
+        "collision_ci95": wilson_interval(sum(crashes), n),
+        "red_violation_rate": _rate([r.red_light_violation for r in results]),
+        "timeout_rate": _rate([r.truncated for r in results]),
+        "time_to_clear_s": _mean([r.time_to_clear_s for r in results if r.success]),
+        "max_decel_imposed_mps2": _mean([r.max_decel_imposed_mps2 for r in results]),
+        "jerk_rms": _mean([r.jerk_rms for r in results]),
+        "pct_steps_at_bound": 100.0 * sum(r.steps_at_bound for r in results) / steps if steps else math.nan,
+        "mean_return": _mean([r.episode_return for r in results]),
+    }
+
+
+def resolve_actor(spec: str, env_id: str | None,
+                  env_kwargs: Mapping[str, Any] | None) -> tuple[Actor, str, dict[str, Any]]:
+    """The actor of ``spec`` and the env it is evaluated on.
+
+    ``baseline:NAME`` is a rule of :mod:`agents.baselines` (default env: the departure env with its
+    default config); ``shipped:NAME``, a run folder or a model file is a trained policy (default env:
+    its training env id and kwargs). ``env_id`` / ``env_kwargs`` replace the defaults.
+    """
+    from agents.baselines import BASELINE_PREFIX, ENV_ID, make_baseline
     from agents.policies import load_policy
 
-    policy = load_policy(policy_spec)
-    env_id = env_id or policy.meta["env_id"]
-    kwargs = env_kwargs if env_kwargs is not None else policy.meta.get("config", {}).get("env_kwargs", {})
-    results = run_episodes(lambda: gym.make(env_id, **kwargs), lambda obs, info: policy.act(obs), seeds,
-                           episodes, progress)
-    out = summarize(results)
-    out.update({"policy": policy_spec, "env_id": env_id, "env_kwargs": kwargs, "seeds": list(seeds),
-                "episodes_per_seed": episodes, "per_episode": [asdict(r) for r in results]})
+    if spec.startswith(BASELINE_PREFIX):
+        kwargs = dict(env_kwargs or {})
+        return make_baseline(spec[len(BASELINE_PREFIX):], kwargs.get("config")), env_id or ENV_ID, kwargs
+    policy = load_policy(spec)
+    kwargs = dict(env_kwargs) if env_kwargs is not None else policy.meta.get("config", {}).get("env_kwargs", {})
+    return policy, env_id or policy.meta["env_id"], kwargs
+
+
+def evaluate_policy(spec: str, env_id: str | None = None, env_kwargs: Mapping[str, Any] | None = None,
+                    seeds: Sequence[int] = (1000,), episodes: int = 100, progress: bool = False,
+                    per_episode: bool = False) -> dict[str, Any]:
+    """Summary of ``spec`` (see :func:`resolve_actor`) on seeded episodes, with what was evaluated.
+
+    Keys: the metrics of :func:`summarize`, ``policy``, ``env_id``, ``env_kwargs``, ``seeds``,
+    ``episodes_per_seed`` and, with ``per_episode``, ``per_episode`` (one :class:`EpisodeResult` dict each).
+    """
+    actor, env_id, kwargs = resolve_actor(spec, env_id, env_kwargs)
+    results = run_episodes(actor, env_id, kwargs, seeds, episodes, progress)
+    out = {**summarize(results), "policy": spec, "env_id": env_id, "env_kwargs": kwargs, "seeds": list(seeds),
+           "episodes_per_seed": episodes}
+    if per_episode:
+        out["per_episode"] = [asdict(r) for r in results]
     return out
+
+
+def _json_ready(value: Any) -> Any:
+    """``value`` with NaN as None, numpy numbers as Python numbers and tuples as lists (recursively)."""
+    if isinstance(value, Mapping):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    return value
+
+
+def to_json(value: Any, indent: int | None = None) -> str:
+    """JSON text of a summary (or any structure of them): NaN becomes ``null``."""
+    return json.dumps(_json_ready(value), indent=indent, allow_nan=False)
+
+
+def format_value(value: Any, fmt: str) -> str:
+    """``fmt.format(value)``, or ``-`` for a missing (NaN or None) value."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "-"
+    return fmt.format(value)
 
 
 METRIC_ROWS = (
@@ -143,10 +240,6 @@ METRIC_ROWS = (
 )
 
 
-def format_table(summary: dict[str, Any]) -> str:
+def format_table(summary: Mapping[str, Any]) -> str:
     """Two-column text table of a summary."""
-    lines = []
-    for key, label, fmt in METRIC_ROWS:
-        value = summary.get(key)
-        lines.append(f"{label:<38} {'-' if value is None else fmt.format(value)}")
-    return "\n".join(lines)
+    return "\n".join(f"{label:<38} {format_value(summary.get(key), fmt)}" for key, label, fmt in METRIC_ROWS)

@@ -1,18 +1,24 @@
-"""Report of the train-limits × eval-limits experiment: tables (Markdown, JSON) and plots."""
+"""Report of the train-limits × eval-limits experiment: tables (Markdown, JSON) and plots.
+
+Reads the evaluation summaries of ``runs/experiments/<name>/eval/`` (metrics as defined in
+:mod:`agents.evaluate`) and aggregates each metric over training seeds (:mod:`agents.stats`).
+"""
 
 from __future__ import annotations
 
 import datetime
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from agents.experiment_config import ExperimentConfig
 from agents.stats import Interval, iqm_interval, relative_pct
 
-if TYPE_CHECKING:
-    from agents.experiment import ExperimentConfig
-
+#: the baseline every cell's success rate is compared with (same condition and limits)
 REFERENCE_BASELINE = "physics_aware"
+#: the metrics of :mod:`agents.evaluate` aggregated over seeds, in report column order
+METRICS = ("success_rate", "collision_rate", "time_to_clear_s", "max_decel_imposed_mps2", "jerk_rms",
+           "pct_steps_at_bound")
 
 
 def collect(exp: ExperimentConfig) -> dict[str, Any]:
@@ -54,12 +60,12 @@ def _cell_text(cell: dict[str, Any], metric: str, pct: bool) -> str:
 
 def write_report(exp: ExperimentConfig) -> Path:
     """docs/results/<name>.md and .json, and a plot of success and collision rates."""
-    from agents.experiment import METRICS
+    from agents.evaluate import to_json
 
     data = collect(exp)
     agg = aggregate(data, METRICS)
     exp.results_dir.mkdir(parents=True, exist_ok=True)
-    (exp.results_dir / f"{exp.name}.json").write_text(json.dumps(agg, indent=1, default=float))
+    (exp.results_dir / f"{exp.name}.json").write_text(to_json(agg, indent=1))
     ref_key = f"baseline-{REFERENCE_BASELINE}"
     lines = [
         f"# Experiment `{exp.name}`: what realistic acceleration limits change",

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import pickle
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -79,14 +80,15 @@ class ObservationNormalizer:
 
 @dataclass
 class LoadedPolicy:
-    """A policy ready to act: model, metadata and observation normalizer."""
+    """A policy ready to act, an actor of :mod:`agents.evaluate`: model, metadata and observation normalizer."""
 
     files: PolicyFiles
     meta: dict[str, Any]
     model: Any
     normalize: ObservationNormalizer
 
-    def act(self, obs: NDArray[Any]) -> Any:
+    def __call__(self, obs: NDArray[Any], info: Mapping[str, Any] | None = None) -> Any:
+        """The deterministic action for ``obs`` (``info`` is not read)."""
         action, _ = self.model.predict(self.normalize(obs), deterministic=True)
         return action
 

@@ -18,11 +18,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import envs  # noqa: E402,F401
+from agents.evaluate import run_episodes, summarize  # noqa: E402
 
 ENV_ID = "maxaccel/IntersectionDeparture-v0"
 
@@ -45,18 +43,11 @@ def main() -> int:
                         norm_reward=False)
 
     def evaluate(model: Any, n: int = 100) -> tuple[float, float]:
-        env = gym.make(ENV_ID, config=cfg)
-        succ = crash = 0
-        for k in range(n):
-            obs, info = env.reset(seed=10_000 + k)
-            done = False
-            while not done:
-                action, _ = model.predict(venv.normalize_obs(obs), deterministic=True)
-                obs, _, terminated, truncated, info = env.step(action)
-                done = terminated or truncated
-            succ += int(info["is_success"])
-            crash += int(info["crashed"])
-        return succ / n, crash / n
+        def actor(obs: Any, info: Any) -> Any:
+            return model.predict(venv.normalize_obs(obs), deterministic=True)[0]
+
+        summary = summarize(run_episodes(actor, ENV_ID, {"config": cfg}, seeds=[10_000], episodes=n))
+        return float(summary["success_rate"]), float(summary["collision_rate"])
 
     t0 = time.time()
 

@@ -4,7 +4,7 @@ Importing this package registers the Gymnasium ids (idempotent):
 
 * ``maxaccel/Intersection-v0``  counterpart of highway-env ``intersection-v2``
 * ``maxaccel/HighwayFast-v0``   counterpart of highway-env ``highway-fast-v0``
-* ``maxaccel/IntersectionDeparture-v0``  departure from a minor-road stop line (issue 6; own simulator)
+* ``maxaccel/IntersectionDeparture-v0``  departure from a minor-road stop line (own simulator, :mod:`envs.departure`)
 
 ``gym.make("envs:maxaccel/Intersection-v0")`` imports this package first, so subprocess vector
 workers find the ids too. Layering: this package uses ``dynamics.limits``/``dynamics.errors``,
@@ -20,7 +20,7 @@ ENV_IDS = ("maxaccel/Intersection-v0", "maxaccel/HighwayFast-v0", "maxaccel/Inte
 _ENTRY_POINTS = {
     "maxaccel/Intersection-v0": "envs.intersection:MaxAccelIntersectionEnv",
     "maxaccel/HighwayFast-v0": "envs.highway:MaxAccelHighwayFastEnv",
-    "maxaccel/IntersectionDeparture-v0": "envs.departure:IntersectionDepartureEnv",
+    "maxaccel/IntersectionDeparture-v0": "envs.departure.env:IntersectionDepartureEnv",
 }
 
 

@@ -5,20 +5,14 @@ Every acceleration highway-env integrates passes through ``Vehicle.step -> clip_
 ``clip_actions`` in *subclasses only*; highway-env's own classes are never modified.
 
 A vehicle whose ``bound`` is ``None`` behaves exactly like its highway-env base class (stock
-mode); the env assigns a :class:`VehicleBound` in realistic mode. With a bound, per frame:
+mode); the env assigns a :class:`envs.bounds.VehicleBound` in realistic mode. With a bound, per frame:
 
 1. the raw command of the current action is restored (highway-env reuses and clips the action
    dict in place across the frames of a policy period), then highway-env's own clipping runs
    (crash braking, soft speed window);
 2. the grade [%] at the vehicle's position is looked up on ``road.network.maxaccel_grade``;
-3. upper bound: the category's fitted a_max(v, slope, load) [m/s²];
-4. lower bound (friction-respecting braking, positive slope = uphill):
-   ``a >= -(min(b_brake, mu * g * cos(alpha)) + g * sin(alpha))`` where b_brake is the category's
-   brake capability (ECE R13 / R13-H minima, see :mod:`envs.categories`) and mu the surface's
-   peak friction coefficient: the tyres cannot transmit more than mu * N, N = m g cos(alpha);
-5. no reversing: the speed never goes below 0. A vehicle at standstill whose command is <= 0, or
-   that cannot climb (a_max < 0), holds on its brakes instead of rolling back. Holding needs
-   mu >= tan(alpha), true for every fitted grade (|alpha| <= 10 deg -> tan <= 0.18).
+3. the command is clipped to the vehicle's upper bound a_max(v, slope, load) and its
+   friction-respecting braking bound, and the vehicle never rolls back (:mod:`envs.bounds`).
 
 Each vehicle records ``raw_command_mps2`` (what its controller asked for), ``applied_acceleration_mps2``
 (what was integrated), ``a_max_mps2``, ``a_min_mps2`` and ``grade_pct`` of the last frame.
@@ -27,7 +21,6 @@ Each vehicle records ``raw_command_mps2`` (what its controller asked for), ``app
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 from highway_env.vehicle.behavior import AggressiveVehicle, DefensiveVehicle, IDMVehicle, LinearVehicle
@@ -35,21 +28,7 @@ from highway_env.vehicle.controller import MDPVehicle
 from highway_env.vehicle.dynamics import BicycleVehicle
 from highway_env.vehicle.kinematics import Vehicle
 
-from envs.accel_limits import ScalarAmax, grade_pct_to_slope_deg
-from envs.categories import G_MPS2, VehicleCategory
-
-
-@dataclass(frozen=True)
-class VehicleBound:
-    """The realistic acceleration bound of one vehicle: category, fixed load and surface."""
-
-    category: VehicleCategory
-    load_kg: float
-    a_max: ScalarAmax  #: a_max(v_mps, slope_deg) for this category and load [m/s²]
-    surface_mu: float  #: peak tyre-road friction coefficient [-]
-
-    def __deepcopy__(self, memo: dict[int, Any]) -> VehicleBound:
-        return self  # immutable; highway-env deep-copies vehicles for predictions
+from envs.bounds import SlopeCache, VehicleBound, bounded_acceleration_mps2
 
 
 class BoundedVehicleMixin:
@@ -63,10 +42,7 @@ class BoundedVehicleMixin:
     grade_pct: float = 0.0
     _cmd_dict: dict[str, Any] | None = None
     _dt_s: float = 0.0
-    _last_grade_pct: float = math.nan
-    _slope_deg: float = 0.0
-    _sin_a: float = 0.0
-    _cos_a: float = 1.0
+    _slope: SlopeCache | None = None
 
     # attributes provided by highway-env's Vehicle
     action: dict[str, Any]
@@ -119,23 +95,14 @@ class BoundedVehicleMixin:
             self.action["acceleration"] = self.raw_command_mps2
         super().clip_actions()  # type: ignore[misc]
         g_pct = self._grade_here_pct()
-        if g_pct != self._last_grade_pct:
-            self._last_grade_pct = g_pct
-            self._slope_deg = grade_pct_to_slope_deg(g_pct)
-            alpha = math.radians(self._slope_deg)
-            self._sin_a, self._cos_a = math.sin(alpha), math.cos(alpha)
+        slope = self._slope
+        if slope is None:
+            slope = self._slope = SlopeCache()
+        slope.update(g_pct)
         v = float(self.speed)
-        a_up = bound.a_max(v if v > 0.0 else 0.0, self._slope_deg)
-        brake = min(bound.category.brake_decel_mps2, bound.surface_mu * G_MPS2 * self._cos_a)
-        a_lo = -(brake + G_MPS2 * self._sin_a)
-        a = self.action["acceleration"]
-        if a > a_up:
-            a = a_up
-        if a < a_lo:
-            a = a_lo
-        dt = self._dt_s
-        if dt > 0.0 and v + a * dt < 0.0:  # stop exactly at 0, never roll back
-            a = -v / dt
+        a_up = bound.upper_mps2(v, slope.slope_deg)
+        a_lo = bound.lower_mps2(slope)
+        a = bounded_acceleration_mps2(self.action["acceleration"], a_lo, a_up, v, self._dt_s)
         self.action["acceleration"] = a
         self.applied_acceleration_mps2 = a
         self.a_max_mps2 = a_up

@@ -7,7 +7,7 @@ centre to centre, so :mod:`envs.bounded_vehicle` adds half of both vehicle lengt
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -40,7 +40,7 @@ class VehicleCategory:
     max_load_kg: float  #: largest additional load (payload) accepted [kg]
     idm: IDMParams
     #: brake-system capability on a high-friction surface, as deceleration on the flat [m/s²];
-    #: the applied bound is min(this, mu * g * cos(alpha)) + g * sin(alpha), see bounded_vehicle.
+    #: the applied bound is min(this, mu * g * cos(alpha)) + g * sin(alpha), see :mod:`envs.bounds`.
     brake_decel_mps2: float
     limits_key: str  #: key for dynamics.limits.load_limits
 
@@ -109,6 +109,16 @@ CATEGORIES: dict[str, VehicleCategory] = {
 #: "Tire-Road Interaction (Magic Formula)" typical values; docs/parameter_sources.md sec. 3)
 DEFAULT_SURFACE_MU = 1.0
 
+#: default traffic mix. Shares: illustrative, loosely after EU road freight share of vehicle-km
+#: (heavy goods vehicles ~10 % of motorway traffic, e.g. DfT Road Traffic Statistics TRA0104);
+#: V3 loads span empty to 24 t (semitrailer ST1 max gross mass 24 000 kg, VECTO
+#: Body_Trailers_Weights.csv; inside the packaged V3 fit's load domain [0, 24 925] kg).
+DEFAULT_TRAFFIC_MIX: dict[str, dict[str, Any]] = {
+    "V1": {"share": 0.55, "load_kg": [0.0, 300.0]},
+    "V2": {"share": 0.35, "load_kg": [0.0, 300.0]},
+    "V3": {"share": 0.10, "load_kg": [0.0, 24000.0]},
+}
+
 
 def get_category(name: str) -> VehicleCategory:
     """The category called ``name``; ConfigError if unknown."""
@@ -146,15 +156,27 @@ class CategoryChoice:
         i = 0 if len(self.names) == 1 else int(rng.choice(len(self.names), p=self.probabilities))
         return CATEGORIES[self.names[i]], self.loads[i].sample(rng)
 
+    def drawable(self) -> Iterator[tuple[VehicleCategory, LoadDistribution]]:
+        """(category, load distribution) of every category with a probability > 0, in order."""
+        for name, p, load in zip(self.names, self.probabilities, self.loads, strict=True):
+            if p > 0:
+                yield CATEGORIES[name], load
+
+
+def number_or_pair(field: str, value: Any, unit: str = "") -> tuple[float, float]:
+    """A config value given as a number x (-> (x, x)) or as ``[low, high]``; ConfigError otherwise.
+
+    ``unit``: named in the error message (``"kg"``). The values are not checked."""
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        return float(value), float(value)
+    if isinstance(value, list | tuple) and len(value) == 2:
+        return float(value[0]), float(value[1])
+    raise ConfigError(field, f"must be a number or [low, high]{f' in {unit}' if unit else ''}, got {value!r}")
+
 
 def parse_load(field: str, value: Any, category: VehicleCategory) -> LoadDistribution:
     """``load_kg`` as a number (fixed) or ``[low, high]`` (uniform). Checks the category limit."""
-    if isinstance(value, int | float) and not isinstance(value, bool):
-        low = high = float(value)
-    elif isinstance(value, list | tuple) and len(value) == 2:
-        low, high = float(value[0]), float(value[1])
-    else:
-        raise ConfigError(field, f"must be a number or [low, high] in kg, got {value!r}")
+    low, high = number_or_pair(field, value, "kg")
     if not (np.isfinite(low) and np.isfinite(high)) or low < 0 or high < low:
         raise ConfigError(field, f"needs 0 <= low <= high, got [{low}, {high}] kg")
     if high > category.max_load_kg:

@@ -22,12 +22,13 @@ import numpy as np
 from highway_env import utils
 
 from dynamics.errors import ConfigError
-from envs.accel_limits import LimitsRegistry, grade_pct_to_slope_deg, slope_deg_to_grade_pct
+from envs.accel_limits import LimitsRegistry
 from envs.actions import bounded_action_factory
-from envs.bounded_vehicle import BOUNDED_TRAFFIC, BoundedVehicleMixin, VehicleBound
+from envs.bounded_vehicle import BOUNDED_TRAFFIC, BoundedVehicleMixin
+from envs.bounds import FittedUse, VehicleBound, check_fitted_domains, check_mode, check_surface_mu
 from envs.categories import (
-    CATEGORIES,
     DEFAULT_SURFACE_MU,
+    DEFAULT_TRAFFIC_MIX,
     CategoryChoice,
     VehicleCategory,
     parse_ego,
@@ -35,34 +36,16 @@ from envs.categories import (
 )
 from envs.grade import GradeSpec, draw_grade_overlay
 
-MODES = ("stock", "realistic")
-
-#: default traffic mix. Shares: illustrative, loosely after EU road freight share of vehicle-km
-#: (heavy goods vehicles ~10 % of motorway traffic, e.g. DfT Road Traffic Statistics TRA0104);
-#: V3 loads span empty to 24 t (semitrailer ST1 max gross mass 24 000 kg, VECTO
-#: Body_Trailers_Weights.csv; inside the packaged V3 fit's load domain [0, 24 925] kg).
-DEFAULT_TRAFFIC_MIX: dict[str, dict[str, Any]] = {
-    "V1": {"share": 0.55, "load_kg": [0.0, 300.0]},
-    "V2": {"share": 0.35, "load_kg": [0.0, 300.0]},
-    "V3": {"share": 0.10, "load_kg": [0.0, 24000.0]},
-}
-
 
 class _Parsed:
     """Validated view of the maxaccel config keys."""
 
     def __init__(self, config: dict[str, Any], registry: LimitsRegistry | None) -> None:
-        mode = config.get("acceleration_limits", "realistic")
-        if mode not in MODES:
-            raise ConfigError("acceleration_limits", f"{mode!r} is not one of {MODES}")
-        self.mode: str = mode
+        self.mode = check_mode(config.get("acceleration_limits", "realistic"))
         self.ego: CategoryChoice = parse_ego(config.get("ego", {}))
         self.mix: CategoryChoice = parse_traffic_mix(config.get("traffic_mix", DEFAULT_TRAFFIC_MIX))
         self.grade: GradeSpec = GradeSpec.parse(config.get("grade"))
-        mu = float(config.get("surface_mu", DEFAULT_SURFACE_MU))
-        if not (0.05 <= mu <= 1.5):
-            raise ConfigError("surface_mu", f"{mu} is outside the physical range [0.05, 1.5]")
-        self.surface_mu = mu
+        self.surface_mu = check_surface_mu(config.get("surface_mu", DEFAULT_SURFACE_MU))
         files = config.get("limits_files") or {}
         if not isinstance(files, dict):
             raise ConfigError("limits_files", "must be a dict {category: path}")
@@ -70,33 +53,12 @@ class _Parsed:
         if self.mode == "realistic":
             self._check_domains()
 
-    def used(self) -> list[tuple[VehicleCategory, float, float]]:
-        out = []
-        for choice in (self.ego, self.mix):
-            for name, p, load in zip(choice.names, choice.probabilities, choice.loads, strict=True):
-                if p > 0:
-                    out.append((CATEGORIES[name], load.low_kg, load.high_kg))
-        return out
-
     def _check_domains(self) -> None:
-        g_lo, g_hi = self.grade.extent_pct()
-        for cat, low_kg, high_kg in self.used():
-            lim = self.registry.limits(cat.limits_key)  # lazy: loads only categories in use
-            l_lo, l_hi = lim.domain("load_kg")
-            if low_kg < l_lo or high_kg > l_hi:
-                raise ConfigError(
-                    "load_kg",
-                    f"{cat.name} load [{low_kg:g}, {high_kg:g}] kg is outside the fitted domain "
-                    f"[{l_lo:g}, {l_hi:g}] kg of its coefficient file",
-                )
-            s_lo, s_hi = lim.domain("slope_deg")
-            if grade_pct_to_slope_deg(g_lo) < s_lo - 1e-9 or grade_pct_to_slope_deg(g_hi) > s_hi + 1e-9:
-                raise ConfigError(
-                    "grade",
-                    f"grade range [{g_lo:+.2f}, {g_hi:+.2f}] % is outside the fitted domain of {cat.name}: "
-                    f"[{slope_deg_to_grade_pct(s_lo):+.2f}, {slope_deg_to_grade_pct(s_hi):+.2f}] % "
-                    f"([{s_lo:g}, {s_hi:g}] deg)",
-                )
+        """Loads and grades of every category the ego and the traffic can draw, in the fitted domain."""
+        grades = self.grade.extent_pct()
+        uses = [FittedUse("load_kg", cat, load, grades) for choice in (self.ego, self.mix)
+                for cat, load in choice.drawable()]
+        check_fitted_domains(self.registry, uses, "grade")
 
 
 class MaxAccelEnvMixin:
@@ -214,8 +176,7 @@ class MaxAccelEnvMixin:
         self.road.network.maxaccel_grade = self._mx.grade.build(self.road.network, g)
 
     def _make_bound(self, category: VehicleCategory, load_kg: float) -> VehicleBound:
-        ev = self._mx.registry.evaluator(category.limits_key, load_kg)
-        return VehicleBound(category, load_kg, ev, self._mx.surface_mu)
+        return VehicleBound.make(self._mx.registry, category, load_kg, self._mx.surface_mu)
 
     def _bind_traffic(self, vehicle: Any) -> None:
         if self._mx.mode == "realistic" and isinstance(vehicle, BoundedVehicleMixin):

@@ -1,4 +1,8 @@
-"""``maxaccel baselines``: success and collision rates of the non-learning departure baselines."""
+"""``maxaccel baselines``: the non-learning departure baselines under each limits mode on the same seeded episodes.
+
+Every cell is :func:`agents.evaluate.evaluate_policy` of ``baseline:NAME``; the metrics are those of
+:mod:`agents.evaluate`.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,10 @@ import datetime
 import json
 import shlex
 import sys
+import time
+from collections.abc import Iterable, Mapping
 from pathlib import Path
+from typing import Any
 
 HELP = "run the non-learning baselines of IntersectionDeparture-v0 on seeded episodes (markdown or JSON)"
 
@@ -24,8 +31,65 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--title", default=None, help="heading of the markdown section")
 
 
+def evaluate_baselines(names: Iterable[str], config: Mapping[str, Any], episodes: int, seed: int,
+                       modes: Iterable[str] = ("stock", "realistic")) -> list[dict[str, Any]]:
+    """One summary row per limits mode × baseline on episodes ``seed … seed + episodes − 1``.
+
+    ``config`` overrides the departure env's defaults; each row adds ``baseline``,
+    ``acceleration_limits`` and ``wall_s`` (wall time of the cell [s]) to the summary.
+    """
+    from agents.baselines import BASELINE_PREFIX, ENV_ID
+    from agents.evaluate import evaluate_policy
+
+    rows = []
+    for mode in modes:
+        env_kwargs = {"config": {**config, "acceleration_limits": mode}}
+        for name in names:
+            t0 = time.perf_counter()
+            summary = evaluate_policy(BASELINE_PREFIX + name, ENV_ID, env_kwargs, seeds=[seed], episodes=episodes)
+            rows.append({**summary, "baseline": name, "acceleration_limits": mode,
+                         "wall_s": time.perf_counter() - t0})
+    return rows
+
+
+def format_markdown(rows: Iterable[Mapping[str, Any]]) -> str:
+    """A markdown table of :func:`evaluate_baselines` rows (rates in %, missing values as ``-``)."""
+    from agents.evaluate import format_value
+
+    def pct(value: float) -> str:
+        return format_value(100 * value, "{:.1f}")
+
+    lines = ["| limits | baseline | episodes | success % [95 % CI] | collision % [95 % CI] | red % | timeout % "
+             "| time to clear s | imposed decel m/s² | jerk RMS m/s³ | at bound % | return |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        (s_lo, s_hi), (c_lo, c_hi) = r["success_ci95"], r["collision_ci95"]
+        lines.append(
+            f"| {r['acceleration_limits']} | {r['baseline']} | {r['episodes']} | {pct(r['success_rate'])} "
+            f"[{pct(s_lo)}, {pct(s_hi)}] | {pct(r['collision_rate'])} [{pct(c_lo)}, {pct(c_hi)}] "
+            f"| {pct(r['red_violation_rate'])} | {pct(r['timeout_rate'])} "
+            f"| {format_value(r['time_to_clear_s'], '{:.2f}')} | {format_value(r['max_decel_imposed_mps2'], '{:.2f}')} "
+            f"| {format_value(r['jerk_rms'], '{:.2f}')} | {format_value(r['pct_steps_at_bound'], '{:.1f}')} "
+            f"| {format_value(r['mean_return'], '{:.2f}')} |")
+    return "\n".join(lines)
+
+
+def _parse_config(text: str) -> dict[str, Any]:
+    """``--config``: a JSON object of env config overrides."""
+    from dynamics.errors import ConfigError
+
+    try:
+        config = json.loads(text)
+    except json.JSONDecodeError:
+        raise ConfigError("--config", "is not valid JSON") from None
+    if not isinstance(config, dict):
+        raise ConfigError("--config", "must be a JSON object")
+    return config
+
+
 def run(args: argparse.Namespace) -> int:
-    from agents.baselines import BASELINES, evaluate_baselines, format_markdown
+    from agents.baselines import BASELINES
+    from agents.evaluate import to_json
     from dynamics.errors import ConfigError
 
     if args.episodes < 1:
@@ -33,15 +97,10 @@ def run(args: argparse.Namespace) -> int:
     for name in args.baselines:
         if name not in BASELINES:
             raise ConfigError("--baselines", f"unknown baseline {name!r}; one of {sorted(BASELINES)}")
-    try:
-        config = json.loads(args.config)
-    except json.JSONDecodeError:
-        raise ConfigError("--config", "is not valid JSON") from None
-    if not isinstance(config, dict):
-        raise ConfigError("--config", "must be a JSON object")
+    config = _parse_config(args.config)
     rows = evaluate_baselines(args.baselines, config, args.episodes, args.seed, args.limits)
     if args.json:
-        print(json.dumps(rows, default=float))
+        print(to_json(rows))
         return 0
     command = "maxaccel baselines " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 2 else (
         "maxaccel baselines")

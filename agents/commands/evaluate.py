@@ -1,19 +1,22 @@
-"""``maxaccel evaluate``: success, collisions, time to clear, imposed deceleration, jerk, bound share."""
+"""``maxaccel evaluate``: success, collisions, time to clear, imposed deceleration, jerk, bound share.
+
+The summary is :func:`agents.evaluate.evaluate_policy`; the metrics are defined in :mod:`agents.evaluate`.
+"""
 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
-HELP = "evaluate a trained or shipped policy on seeded episodes (table, or JSON with --json)"
+HELP = "evaluate a trained or shipped policy, or a baseline, on seeded episodes (table, or JSON with --json)"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--model", required=True, help="shipped:NAME, a run folder or a model .zip")
+    parser.add_argument("--model", required=True, help="shipped:NAME, a run folder, a model .zip or baseline:NAME")
     parser.add_argument("--env-config", type=Path, default=None,
-                        help="YAML with env_kwargs (and optionally env_id); default: the policy's training ones")
+                        help="YAML with env_kwargs (and optionally env_id); default: the policy's training ones "
+                        "(a baseline's: the departure env's defaults)")
     parser.add_argument("--episodes", type=int, default=100, help="episodes per evaluation seed")
     parser.add_argument("--seeds", type=int, nargs="+", default=[1000], help="evaluation seeds (s → s, s+1, …)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -44,18 +47,16 @@ def read_env_config(path: Path) -> tuple[str | None, dict[str, Any]]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.evaluate import evaluate_policy, format_table
+    from agents.evaluate import evaluate_policy, format_table, to_json
     from dynamics.errors import ConfigError
 
     if args.episodes < 1:
         raise ConfigError("--episodes", "must be positive")
     env_id, kwargs = (None, None) if args.env_config is None else read_env_config(args.env_config)
     summary = evaluate_policy(args.model, env_id, kwargs, seeds=args.seeds, episodes=args.episodes,
-                              progress=not args.json)
-    if not args.per_episode:
-        summary.pop("per_episode")
+                              progress=not args.json, per_episode=args.per_episode)
     if args.json:
-        print(json.dumps(summary, default=float))
+        print(to_json(summary))
     else:
         print(f"policy {args.model} on {summary['env_id']}, seeds {args.seeds} × {args.episodes} episodes")
         print(format_table(summary))

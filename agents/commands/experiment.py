@@ -19,7 +19,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.experiment import eval_stage, load_experiment, report_stage, train_stage
+    from agents.experiment import eval_stage, report_stage, train_stage
+    from agents.experiment_config import load_experiment
     from dynamics.errors import ConfigError
 
     if args.address is not None and args.backend != "ray":

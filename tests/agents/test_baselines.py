@@ -7,14 +7,13 @@ import pytest
 
 from agents.baselines import (
     BASELINES,
+    ENV_ID,
     CriticalGapPolicy,
     FullThrottlePolicy,
     PhysicsAwarePolicy,
     critical_gap_s,
-    run_episodes,
-    summarize,
-    wilson_interval,
 )
+from agents.evaluate import run_episodes, summarize, wilson_interval
 
 
 def test_critical_gaps_are_category_and_manoeuvre_specific():
@@ -29,32 +28,33 @@ def test_policies_emit_actions_of_both_spaces():
             "signal_green": True, "leader_gap_m": float("inf"), "speed_mps": 0.0, "ego_front_m": 0.0,
             "ego_category": "V1", "manoeuvre": "straight"}
     for cls in BASELINES.values():
-        a = cls().predict(None, info)
+        a = cls()(None, info)
         assert isinstance(a, np.ndarray) and a.shape == (1,) and -1.0 <= a[0] <= 1.0
-        assert isinstance(cls(discrete=True).predict(None, info), int)
-    assert FullThrottlePolicy().predict(None, info)[0] == 1.0
-    assert CriticalGapPolicy().predict(None, info)[0] == -1.0  # westbound lag 2 s < 6.5 s
-    assert PhysicsAwarePolicy().predict(None, info)[0] == -1.0
+        assert isinstance(cls(discrete=True)(None, info), int)
+    assert FullThrottlePolicy()(None, info)[0] == 1.0
+    assert CriticalGapPolicy()(None, info)[0] == -1.0  # westbound lag 2 s < 6.5 s
+    assert PhysicsAwarePolicy()(None, info)[0] == -1.0
     info["lag_s"] = (10.0, 5.5)
-    assert CriticalGapPolicy().predict(None, info)[0] == -1.0
-    assert PhysicsAwarePolicy().predict(None, info)[0] == 1.0  # 5.5 s >= 3.5 s + 1.5 s
+    assert CriticalGapPolicy()(None, info)[0] == -1.0
+    assert PhysicsAwarePolicy()(None, info)[0] == 1.0  # 5.5 s >= 3.5 s + 1.5 s
     info["signal_green"] = False
-    assert FullThrottlePolicy().predict(None, info)[0] == -1.0  # not allowed yet
+    assert FullThrottlePolicy()(None, info)[0] == -1.0  # not allowed yet
 
 
 def test_run_episodes_is_seeded_and_physics_aware_is_safer_than_full_throttle():
-    cfg = {"traffic_flow_vph": 700.0}
-    a = run_episodes(PhysicsAwarePolicy(), cfg, episodes=12, seed=40)
-    b = run_episodes(PhysicsAwarePolicy(), cfg, episodes=12, seed=40)
+    kwargs = {"config": {"traffic_flow_vph": 700.0}}
+    a = run_episodes(PhysicsAwarePolicy(), ENV_ID, kwargs, seeds=[40], episodes=12)
+    b = run_episodes(PhysicsAwarePolicy(), ENV_ID, kwargs, seeds=[40], episodes=12)
     assert a == b
-    full = summarize(run_episodes(FullThrottlePolicy(), cfg, episodes=12, seed=40))
+    full = summarize(run_episodes(FullThrottlePolicy(), ENV_ID, kwargs, seeds=[40], episodes=12))
     phys = summarize(a)
     assert phys["collision_rate"] < full["collision_rate"]
     assert phys["episodes"] == 12 and 0.0 <= phys["success_ci95"][0] <= phys["success_rate"]
 
 
 def test_discrete_action_variant_runs():
-    res = run_episodes(CriticalGapPolicy(discrete=True), {"action_type": "discrete", "control": "signal"}, 3, 0)
+    res = run_episodes(CriticalGapPolicy(discrete=True), ENV_ID,
+                       {"config": {"action_type": "discrete", "control": "signal"}}, seeds=[0], episodes=3)
     assert len(res) == 3 and all(r.success for r in res)
 
 

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from agents.experiment import condition_kwargs, eval_plan, load_experiment, run_jobs
+from agents.experiment import condition_kwargs, eval_plan, run_jobs
+from agents.experiment_config import load_experiment
 from agents.experiment_report import aggregate, collect, write_report
 from dynamics.errors import ConfigError
 

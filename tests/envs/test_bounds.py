@@ -19,8 +19,8 @@ from envs.bounded_vehicle import (
     BoundedLinearVehicle,
     BoundedMDPVehicle,
     BoundedVehicle,
-    VehicleBound,
 )
+from envs.bounds import VehicleBound
 from envs.categories import CATEGORIES, G_MPS2
 from envs.grade import GradeProfile, RoadGrade
 

@@ -222,7 +222,7 @@ def test_signal_red_violation_and_green_after_clearance():
     for _ in range(16):  # wait for green, holding
         obs, r, te, tr, info = env.step(np.array([-1.0], np.float32))
     assert info["signal_green"]
-    from envs.departure_road import MAJOR_STOP_S_M
+    from envs.departure.road import MAJOR_STOP_S_M
 
     for lane in env.unwrapped.lanes:  # the major road has cleared: nobody between its stop line and the far side
         inside = (lane.front > MAJOR_STOP_S_M + 0.5) & (lane.rear < 160.0)

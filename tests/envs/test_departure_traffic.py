@@ -8,7 +8,7 @@ import pytest
 
 import envs  # noqa: F401
 from envs.categories import CATEGORIES
-from envs.departure_traffic import REACTION_TIME_RANGE_S
+from envs.departure.traffic import REACTION_TIME_RANGE_S
 
 ENV_ID = "maxaccel/IntersectionDeparture-v0"
 

@@ -68,7 +68,8 @@ def test_truck_behind_car_keeps_bumper_gap_at_standstill(limits_files):
 
     from dynamics.limits import load_limits
     from envs.accel_limits import ScalarAmax
-    from envs.bounded_vehicle import BoundedIDMVehicle, VehicleBound
+    from envs.bounded_vehicle import BoundedIDMVehicle
+    from envs.bounds import VehicleBound
 
     road = Road(network=RoadNetwork.straight_road_network(1), np_random=np.random.default_rng(0))
     lane = road.network.get_lane(("0", "1", 0))

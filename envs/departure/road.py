@@ -22,6 +22,7 @@ grade * cos(heading - north) along its arc, and the east-west major road is leve
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -50,6 +51,9 @@ LEFT_TURN_RADIUS_M = 7.75
 EXIT_LENGTH_M = 30.0
 #: route extent behind the stop line [m] (room for a queue of a few trucks)
 APPROACH_LENGTH_M = 120.0
+
+#: a footprint rectangle: (centre x [m], centre y [m], cos heading, sin heading, length [m], width [m])
+Box = tuple[float, float, float, float, float, float]
 
 MANOEUVRES = ("straight", "left", "right")
 #: major lanes, by index: 0 eastbound (y = -1.75, heading 0), 1 westbound (y = +1.75, heading pi)
@@ -172,8 +176,7 @@ def corners(cx: float, cy: float, c: float, s: float, length_m: float, width_m: 
             (cx - ax - bx, cy - ay - by), (cx - ax + bx, cy - ay + by)]
 
 
-def boxes_overlap(a: tuple[float, float, float, float, float, float],
-                  b: tuple[float, float, float, float, float, float]) -> bool:
+def boxes_overlap(a: Box, b: Box) -> bool:
     """Separating-axis test of two rectangles given as (cx, cy, cos h, sin h, length, width)."""
     acx, acy, ac, as_, al, aw = a
     bcx, bcy, bc, bs, bl, bw = b
@@ -218,10 +221,12 @@ class ConflictArea:
     route_out_m: float
 
 
+@functools.cache
 def conflict_areas(route: Route, length_m: float, width_m: float) -> tuple[ConflictArea | None, ...]:
     """The conflict area with each major lane (``None`` where the route does not meet the lane).
 
-    Computed by sweeping the footprint along the route in 0.25 m steps (once per episode)."""
+    Computed by sweeping the footprint along the route in 0.25 m steps, once per route and
+    vehicle size (cached)."""
     kinds = CONFLICTS[route.manoeuvre]
     out: list[ConflictArea | None] = []
     for lane, kind in enumerate(kinds):

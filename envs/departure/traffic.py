@@ -10,13 +10,13 @@ driving order (index 0 is the most downstream vehicle; nobody overtakes). Per si
    IDM interaction term of the most constraining candidate wins (``a = min`` over candidates).
 2. A driver reacts to a minor-road actor only ``reaction_time_s`` after that actor committed
    (front bumper past the minor stop line), drawn per vehicle from :data:`REACTION_TIME_RANGE_S`.
-3. Bounds, as :class:`envs.bounded_vehicle.BoundedVehicleMixin` applies them (realistic mode):
-   a <= a_max(v, grade, load) of the category and a >= -(min(b_brake, mu g cos a) + g sin a); in
-   stock mode highway-env's IDM clip +-6 m/s² (``IDMVehicle.ACC_MAX``). Never below zero speed.
+3. Bounds of :mod:`envs.bounds` (realistic mode): a <= a_max(v, grade, load) of the category and
+   a >= -(min(b_brake, mu g cos a) + g sin a); in stock mode highway-env's IDM clip +-6 m/s²
+   (``IDMVehicle.ACC_MAX``). Never below zero speed.
 
-Route vehicles (:class:`RouteVehicle`) follow a fixed :class:`envs.departure_road.Route`: the ego
-and the minor-road queue ahead of it. Queue vehicles depart on a conservative physics-aware gap
-rule (stop sign) or at green (signal), so that traffic itself never crashes.
+Route vehicles (:class:`RouteVehicle`) follow a fixed :class:`envs.departure.road.Route`: the ego
+and the minor-road queue ahead of it (:mod:`envs.departure.queue`). :func:`collisions` tests every
+route vehicle's footprint against the priority vehicles near it.
 """
 
 from __future__ import annotations
@@ -28,15 +28,25 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from envs.bounded_vehicle import VehicleBound
-from envs.categories import G_MPS2, VehicleCategory
-from envs.departure_road import (
+from envs.bounds import (
+    SlopeCache,
+    VehicleBound,
+    acceleration_bounds,
+    bounded_acceleration_mps2,
+    bounded_accelerations_mps2,
+    level_slope,
+)
+from envs.categories import VehicleCategory
+from envs.departure.road import (
+    CROSS,
     LANE_DIR,
     LANE_Y_M,
     MAJOR_LENGTH_M,
     MAJOR_STOP_S_M,
+    Box,
     ConflictArea,
     Route,
+    boxes_overlap,
     chord_box,
     corners,
     lane_s,
@@ -52,8 +62,10 @@ STOCK_TRAFFIC_ACC_MPS2 = 6.0
 #: route coordinate of the front bumper beyond the stop line at which a minor actor counts as
 #: committed to the junction [m] — ESTIMATE (a visible creep past the line)
 COMMIT_BEYOND_STOP_LINE_M = 0.5
-#: safety margin of the queue vehicles' gap rule [s] — ESTIMATE (conservative on purpose)
-QUEUE_GAP_MARGIN_S = 2.5
+#: index of each category in the one-hot observation and the traffic arrays
+CATEGORY_INDEX = {"V1": 0, "V2": 1, "V3": 2}
+#: the major road is level along its axis: the slope every priority vehicle drives on
+_LEVEL = level_slope()
 
 
 @dataclass(frozen=True)
@@ -68,18 +80,6 @@ class TrafficParams:
     truck_speed_factor: float = 0.9
     #: smallest spawn / initial headway [s] beyond the IDM safe gap — ESTIMATE
     min_headway_s: float = 1.0
-
-
-def vehicle_bounds(bound: VehicleBound | None, v_mps: float, slope_deg: float, sin_a: float, cos_a: float,
-                   stock_acc_mps2: float) -> tuple[float, float]:
-    """(lower, upper) acceleration bound [m/s²]; the formula of BoundedVehicleMixin.clip_actions.
-
-    ``bound`` None: stock mode, +-``stock_acc_mps2``."""
-    if bound is None:
-        return -stock_acc_mps2, stock_acc_mps2
-    a_up = bound.a_max(v_mps if v_mps > 0.0 else 0.0, slope_deg)
-    brake = min(bound.category.brake_decel_mps2, bound.surface_mu * G_MPS2 * cos_a)
-    return -(brake + G_MPS2 * sin_a), a_up
 
 
 @dataclass
@@ -125,7 +125,7 @@ class LaneTraffic:
                bound: VehicleBound | None, v0_mps: float, react_s: float, stock_acc_mps2: float) -> None:
         """Add a vehicle at the upstream end of the lane."""
         idm = cat.idm
-        lo = vehicle_bounds(bound, 0.0, 0.0, 0.0, 1.0, stock_acc_mps2)[0]
+        lo = acceleration_bounds(bound, 0.0, _LEVEL, stock_acc_mps2)[0]
         row = {"s": s_m, "v": v_mps, "a": 0.0, "length": cat.length_m, "width": cat.width_m,
                "acc": idm.comfort_acc_mps2, "dec": idm.comfort_decel_mps2, "T": idm.time_headway_s,
                "s0": idm.jam_gap_m, "v0": v0_mps, "react": react_s, "cat": cat_index, "load": load_kg,
@@ -159,60 +159,63 @@ class LaneTraffic:
     # ---------------------------------------------------------------- dynamics
     def step(self, dt_s: float, t_s: float, obstacles: Sequence[Obstacle], stop_line: bool,
              stock_acc_mps2: float) -> tuple[int, float]:
-        """Advance one frame. Returns (traffic crashes this frame, deceleration imposed by the ego [m/s²])."""
-        n = self.n
-        if n == 0:
+        """Advance one frame of ``dt_s`` [s] at time ``t_s`` [s].
+
+        Returns (traffic crashes this frame, deceleration imposed by the ego [m/s²])."""
+        if self.n == 0:
             return 0, 0.0
-        s, v, length = self.s, self.v, self.length
-        front = s + 0.5 * length
-        acc, s0, T = self.acc, self.s0, self.T
-        sqrt_ab = np.sqrt(acc * self.dec)
-        free = 1.0 - (v / self.v0) ** 4
-        inter = np.zeros(n)
-        crashes = 0
-        if n > 1:  # vehicle ahead, bumper to bumper
-            gap = s[:-1] - 0.5 * length[:-1] - front[1:]
-            crashes = int(np.count_nonzero(gap <= 0.0))
-            dv = v[1:] - v[:-1]
-            vf = v[1:]
-            star = s0[1:] + np.maximum(0.0, vf * T[1:] + vf * dv / (2.0 * sqrt_ab[1:]))
-            inter[1:] = (star / np.maximum(gap, 0.05)) ** 2
-        ego_term = np.zeros(n)
+        v = self.v
+        sqrt_ab = np.sqrt(self.acc * self.dec)
+        crashes, inter = self._follow_terms(sqrt_ab)
+        ego_term = np.zeros(self.n)
         for ob in obstacles:
-            mask = (front < ob.s_m) & (t_s - ob.since_s >= self.react)
+            mask = (self.front < ob.s_m) & (t_s - ob.since_s >= self.react)
             if not mask.any():
                 continue
-            gap = np.maximum(ob.s_m - front, 0.05)
-            star = s0 + np.maximum(0.0, v * T + v * (v - ob.v_mps) / (2.0 * sqrt_ab))
-            term = np.where(mask, (star / gap) ** 2, 0.0)
+            term = self._leader_term(mask, ob.s_m, ob.v_mps, sqrt_ab)
             if ob.is_ego:
                 ego_term = np.maximum(ego_term, term)
             inter = np.maximum(inter, term)
         if stop_line:  # stop with the front bumper on the major stop line
-            mask = (~self.go) & (front < MAJOR_STOP_S_M + 0.5)
+            mask = (~self.go) & (self.front < MAJOR_STOP_S_M + 0.5)
             if mask.any():
-                gap = np.maximum(MAJOR_STOP_S_M + s0 - front, 0.05)
-                star = s0 + np.maximum(0.0, v * T + v * v / (2.0 * sqrt_ab))
-                inter = np.maximum(inter, np.where(mask, (star / gap) ** 2, 0.0))
-        a = acc * (free - inter)
-        # bounds: flat major road (grade 0 along its axis) -> slope 0
-        lo = self.lo
-        if self.bounds[0] is None:
-            hi = np.full(n, stock_acc_mps2)
-        else:
-            hi = np.array([b.a_max(x if x > 0.0 else 0.0, 0.0)  # type: ignore[union-attr]
-                           for b, x in zip(self.bounds, v.tolist(), strict=True)])
-        a = np.minimum(np.maximum(a, lo), hi)
-        a = np.maximum(a, -v / dt_s)  # never roll back
-        imposed = 0.0
-        if ego_term.any():
-            binding = (ego_term > 0.0) & (ego_term >= inter) & (a < 0.0)
-            if binding.any():
-                imposed = float(-a[binding].min())
-        self.s = s + v * dt_s  # highway-env's order: position with the old speed, then speed
+                inter = np.maximum(inter, self._leader_term(mask, MAJOR_STOP_S_M + self.s0, 0.0, sqrt_ab))
+        a = self.acc * ((1.0 - (v / self.v0) ** 4) - inter)
+        a = bounded_accelerations_mps2(a, self.lo, self._upper_mps2(stock_acc_mps2), v, dt_s)
+        imposed = _imposed_decel_mps2(ego_term, inter, a)
+        self.s = self.s + v * dt_s  # highway-env's order: position with the old speed, then speed
         self.v = v + a * dt_s
         self.a = a
         return crashes, imposed
+
+    def _follow_terms(self, sqrt_ab: NDArray[np.float64]) -> tuple[int, NDArray[np.float64]]:
+        """(crashes, IDM interaction term [-] of each vehicle behind the vehicle ahead, bumper to bumper)."""
+        inter = np.zeros(self.n)
+        if self.n < 2:
+            return 0, inter
+        s, v, length = self.s, self.v, self.length
+        gap = s[:-1] - 0.5 * length[:-1] - self.front[1:]
+        crashes = int(np.count_nonzero(gap <= 0.0))
+        dv = v[1:] - v[:-1]
+        vf = v[1:]
+        star = self.s0[1:] + np.maximum(0.0, vf * self.T[1:] + vf * dv / (2.0 * sqrt_ab[1:]))
+        inter[1:] = (star / np.maximum(gap, 0.05)) ** 2
+        return crashes, inter
+
+    def _leader_term(self, mask: NDArray[np.bool_], leader_s_m: float | NDArray[np.float64], leader_v_mps: float,
+                     sqrt_ab: NDArray[np.float64]) -> NDArray[np.float64]:
+        """IDM interaction term [-] behind a leader whose rear is at ``leader_s_m`` [m] (0 outside ``mask``)."""
+        v = self.v
+        gap = np.maximum(leader_s_m - self.front, 0.05)
+        star = self.s0 + np.maximum(0.0, v * self.T + v * (v - leader_v_mps) / (2.0 * sqrt_ab))
+        return np.where(mask, (star / gap) ** 2, 0.0)
+
+    def _upper_mps2(self, stock_acc_mps2: float) -> NDArray[np.float64]:
+        """The upper acceleration bound of every vehicle on the level major road [m/s²]."""
+        if self.bounds[0] is None:
+            return np.full(self.n, stock_acc_mps2)
+        return np.array([b.upper_mps2(x, _LEVEL.slope_deg)  # type: ignore[union-attr]
+                         for b, x in zip(self.bounds, self.v.tolist(), strict=True)])
 
     def decide_yellow(self, yellow_stop_decel_mps2: float) -> None:
         """At yellow onset: a driver who cannot stop at the line with the accepted decel. runs it."""
@@ -235,10 +238,19 @@ class LaneTraffic:
         vi = float(self.v[i])
         return (d / vi if vi > 0.1 else math.inf if d > 5.0 else d / 0.1), occupied, i
 
-    def box(self, i: int) -> tuple[float, float, float, float, float, float]:
+    def box(self, i: int) -> Box:
         """Footprint of vehicle ``i``: (cx, cy, cos h, sin h, length, width)."""
         return (lane_x(self.lane, float(self.s[i])), LANE_Y_M[self.lane], LANE_DIR[self.lane], 0.0,
                 float(self.length[i]), float(self.width[i]))
+
+
+def _imposed_decel_mps2(ego_term: NDArray[np.float64], inter: NDArray[np.float64], a: NDArray[np.float64]) -> float:
+    """The largest deceleration [m/s²] of a vehicle whose binding IDM constraint is the ego (0 if none)."""
+    if ego_term.any():
+        binding = (ego_term > 0.0) & (ego_term >= inter) & (a < 0.0)
+        if binding.any():
+            return float(-a[binding].min())
+    return 0.0
 
 
 @dataclass
@@ -262,11 +274,8 @@ class RouteVehicle:
     departed: bool = False
     committed_s: list[float] = field(default_factory=lambda: [math.inf, math.inf])
     #: queue vehicles: time [s] to clear each lane's conflict area from rest at the stop line
-    clear_times_s: list[float] = field(default_factory=lambda: [math.inf, math.inf])
-    _last_grade: float = math.nan
-    _slope_deg: float = 0.0
-    _sin: float = 0.0
-    _cos: float = 1.0
+    clear_times_s: tuple[float, ...] = (math.inf, math.inf)
+    _slope: SlopeCache = field(default_factory=SlopeCache)
 
     @property
     def length_m(self) -> float:
@@ -281,31 +290,23 @@ class RouteVehicle:
         return self.s_m - 0.5 * self.category.length_m
 
     def update_bounds(self, stock_acc_mps2: float) -> None:
-        """Grade at the centre and the (lower, upper) bound of this frame."""
-        from envs.accel_limits import grade_pct_to_slope_deg
-
+        """Grade at the centre and the (lower, upper) bound of this frame (stock: +-``stock_acc_mps2``)."""
         g = self.grade(self.s_m)
-        if g != self._last_grade:
-            self._last_grade = g
-            self._slope_deg = grade_pct_to_slope_deg(g)
-            alpha = math.radians(self._slope_deg)
-            self._sin, self._cos = math.sin(alpha), math.cos(alpha)
+        self._slope.update(g)
         self.grade_pct = g
-        self.a_lo_mps2, self.a_hi_mps2 = vehicle_bounds(self.bound, self.v_mps, self._slope_deg, self._sin,
-                                                        self._cos, stock_acc_mps2)
+        self.a_lo_mps2, self.a_hi_mps2 = acceleration_bounds(self.bound, self.v_mps, self._slope, stock_acc_mps2)
 
     def apply(self, command_mps2: float, dt_s: float) -> float:
-        """Clip ``command_mps2`` to the bounds (update_bounds first), integrate one frame; returns a."""
+        """Bound ``command_mps2`` [m/s²] (update_bounds first), integrate one frame of ``dt_s`` [s]; returns a."""
         self.command_mps2 = command_mps2
-        a = min(max(command_mps2, self.a_lo_mps2), self.a_hi_mps2)
-        if self.v_mps + a * dt_s < 0.0:  # stop exactly at zero, never roll back
-            a = -self.v_mps / dt_s
+        a = bounded_acceleration_mps2(command_mps2, self.a_lo_mps2, self.a_hi_mps2, self.v_mps, dt_s)
         self.s_m += self.v_mps * dt_s
         self.v_mps += a * dt_s
         self.a_mps2 = a
         return a
 
-    def box(self) -> tuple[float, float, float, float, float, float]:
+    def box(self) -> Box:
+        """Footprint: (cx, cy, cos h, sin h, length, width), on the rear-to-front chord."""
         cx, cy, c, s = chord_box(self.route, self.s_m, self.category.length_m)
         return cx, cy, c, s, self.category.length_m, self.category.width_m
 
@@ -341,8 +342,9 @@ def clearing_time_s(vehicle: RouteVehicle, target_route_s_m: float, accel: Calla
                     stock_acc_mps2: float, dt_s: float = 0.1, horizon_s: float = 60.0) -> float:
     """Time [s] until ``vehicle``'s centre reaches ``target_route_s_m`` from its current state when it
     accelerates with ``min(accel(v, s), upper bound)``; inf beyond ``horizon_s``. The vehicle is untouched."""
-    probe = RouteVehicle(vehicle.route, vehicle.category, vehicle.cat_index, vehicle.load_kg, vehicle.bound,
-                         vehicle.grade, vehicle.areas, vehicle.s_m, vehicle.v_mps)
+    probe = RouteVehicle(route=vehicle.route, category=vehicle.category, cat_index=vehicle.cat_index,
+                         load_kg=vehicle.load_kg, bound=vehicle.bound, grade=vehicle.grade, areas=vehicle.areas,
+                         s_m=vehicle.s_m, v_mps=vehicle.v_mps)
     t = 0.0
     while probe.s_m < target_route_s_m:
         if t >= horizon_s:
@@ -351,3 +353,37 @@ def clearing_time_s(vehicle: RouteVehicle, target_route_s_m: float, accel: Calla
         probe.apply(accel(probe.v_mps, probe.s_m), dt_s)
         t += dt_s
     return t
+
+
+def clear_times_s(vehicle: RouteVehicle, accel: Callable[[float, float], float],
+                  stock_acc_mps2: float) -> tuple[float, ...]:
+    """Per major lane: :func:`clearing_time_s` [s] until ``vehicle`` has left that lane's conflict area.
+
+    A crossed area is left when the centre passes ``route_out_m``; a merge lane when the whole
+    vehicle is past the end of the junction area. inf where the route does not meet the lane."""
+    half = 0.5 * vehicle.category.length_m
+    return tuple(
+        math.inf if area is None else clearing_time_s(
+            vehicle, vehicle.route.s_clear_m + half if area.kind != CROSS else area.route_out_m, accel,
+            stock_acc_mps2)
+        for area in vehicle.areas)
+
+
+def collisions(ego: RouteVehicle, queue: Sequence[RouteVehicle], lanes: Sequence[LaneTraffic]) -> tuple[bool, int]:
+    """(the ego overlaps a priority or queue vehicle, number of queue-priority overlaps) this frame."""
+    ego_box = ego.box()
+    ego_crashed = _overlaps(ego_box, lanes) > 0 or any(boxes_overlap(ego_box, qv.box()) for qv in queue)
+    return ego_crashed, sum(_overlaps(qv.box(), lanes) for qv in queue)
+
+
+def _overlaps(box: Box, lanes: Sequence[LaneTraffic]) -> int:
+    """How many priority vehicles the footprint ``box`` overlaps."""
+    reach = 0.5 * box[4] + 12.0
+    count = 0
+    for lane in lanes:
+        if lane.n == 0:
+            continue
+        xs = lane.s - MAJOR_LENGTH_M * 0.5 if lane.lane == 0 else MAJOR_LENGTH_M * 0.5 - lane.s
+        near = np.nonzero(np.abs(xs - box[0]) < reach)[0]
+        count += sum(boxes_overlap(box, lane.box(int(i))) for i in near.tolist())
+    return count

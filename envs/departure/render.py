@@ -12,8 +12,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from envs.departure_road import LANE_WIDTH_M, STOP_LINE_Y_M
-from envs.departure_traffic import LaneTraffic, RouteVehicle
+from envs.departure.road import LANE_WIDTH_M, STOP_LINE_Y_M, Box
+from envs.departure.traffic import LaneTraffic, RouteVehicle
 from envs.grade import grade_colour
 
 X_RANGE_M = (-60.0, 60.0)
@@ -25,8 +25,7 @@ def _to_px(x: NDArray[np.float64], y: NDArray[np.float64]) -> tuple[NDArray[np.f
     return (x - X_RANGE_M[0]) * PX_PER_M, (Y_RANGE_M[1] - y) * PX_PER_M
 
 
-def _fill_box(img: NDArray[np.uint8], box: tuple[float, float, float, float, float, float],
-              colour: tuple[int, int, int]) -> None:
+def _fill_box(img: NDArray[np.uint8], box: Box, colour: tuple[int, int, int]) -> None:
     cx, cy, c, s, length, width = box
     h, w = img.shape[:2]
     r = 0.5 * (length + width)

@@ -1,0 +1,186 @@
+"""The realistic acceleration bound of one vehicle, and the config checks that keep it in its fitted domain.
+
+Every maxaccel env bounds the acceleration it integrates with these functions (the highway-env
+family in :meth:`envs.bounded_vehicle.BoundedVehicleMixin.clip_actions`, the departure env in
+:mod:`envs.departure.traffic`). Per frame, positive slope = uphill:
+
+* **upper:** the category's fitted a_max(v, slope, load) [m/s²], evaluated at v >= 0;
+* **lower** (friction-respecting braking): ``a >= -(min(b_brake, mu g cos(alpha)) + g sin(alpha))``
+  where b_brake is the category's brake capability (:mod:`envs.categories`) and mu the surface's
+  peak friction coefficient: the tyres cannot transmit more than mu N, N = m g cos(alpha);
+* **no rolling back:** a frame never ends below zero speed; a vehicle that would stops exactly at
+  0 (a = -v / dt). A vehicle at standstill whose command is <= 0, or that cannot climb
+  (a_max < 0), holds on its brakes. Holding needs mu >= tan(alpha), true for every fitted grade
+  (|alpha| <= 10 deg -> tan <= 0.18).
+
+The grade [%] a vehicle sees changes rarely (constant on most lanes), so :class:`SlopeCache`
+converts it to the slope angle and its sine and cosine only when it changes.
+
+Config checks shared by all envs: :func:`check_mode` (``acceleration_limits``),
+:func:`check_surface_mu` (the physical μ range) and
+:func:`check_fitted_domains` (every category that can be drawn has its loads and grades inside the
+domain of its coefficient file).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dynamics.errors import ConfigError
+from envs.accel_limits import LimitsRegistry, ScalarAmax, grade_pct_to_slope_deg, slope_deg_to_grade_pct
+from envs.categories import G_MPS2, LoadDistribution, VehicleCategory
+
+#: values of config ``acceleration_limits``: highway-env's idealized limits, or the bounds of this module
+MODES = ("stock", "realistic")
+#: accepted (physical) range of the peak tyre-road friction coefficient [-]
+SURFACE_MU_RANGE = (0.05, 1.5)
+
+
+@dataclass(frozen=True)
+class VehicleBound:
+    """The realistic acceleration bound of one vehicle: category, fixed load and surface."""
+
+    category: VehicleCategory
+    load_kg: float
+    a_max: ScalarAmax  #: a_max(v_mps, slope_deg) for this category and load [m/s²]
+    surface_mu: float  #: peak tyre-road friction coefficient [-]
+
+    @staticmethod
+    def make(registry: LimitsRegistry, category: VehicleCategory, load_kg: float, surface_mu: float) -> VehicleBound:
+        """The bound of a ``category`` vehicle carrying ``load_kg`` [kg] on a surface of friction ``surface_mu``."""
+        return VehicleBound(category, load_kg, registry.evaluator(category.limits_key, load_kg), surface_mu)
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> VehicleBound:
+        return self  # immutable; highway-env deep-copies vehicles for predictions
+
+    def upper_mps2(self, v_mps: float, slope_deg: float) -> float:
+        """a_max [m/s²] at speed ``v_mps`` [m/s] (negative speeds count as 0) on ``slope_deg`` [deg]."""
+        return self.a_max(v_mps if v_mps > 0.0 else 0.0, slope_deg)
+
+    def lower_mps2(self, slope: SlopeCache) -> float:
+        """The friction-respecting braking bound [m/s²] (negative) on ``slope``."""
+        brake = min(self.category.brake_decel_mps2, self.surface_mu * G_MPS2 * slope.cos_a)
+        return -(brake + G_MPS2 * slope.sin_a)
+
+
+class SlopeCache:
+    """The slope of the grade last seen by one vehicle: angle [deg], sine and cosine.
+
+    :meth:`update` recomputes them only when the grade changes."""
+
+    __slots__ = ("grade_pct", "slope_deg", "sin_a", "cos_a")
+
+    def __init__(self) -> None:
+        self.grade_pct = math.nan  #: the grade the slope was computed for [%] (NaN: none yet)
+        self.slope_deg = 0.0
+        self.sin_a = 0.0
+        self.cos_a = 1.0
+
+    def update(self, grade_pct: float) -> None:
+        """Make the slope that of ``grade_pct`` [%]."""
+        if grade_pct != self.grade_pct:
+            self.grade_pct = grade_pct
+            self.slope_deg = grade_pct_to_slope_deg(grade_pct)
+            alpha = math.radians(self.slope_deg)
+            self.sin_a, self.cos_a = math.sin(alpha), math.cos(alpha)
+
+
+def level_slope() -> SlopeCache:
+    """A :class:`SlopeCache` of a level road (grade 0 %)."""
+    slope = SlopeCache()
+    slope.update(0.0)
+    return slope
+
+
+def acceleration_bounds(bound: VehicleBound | None, v_mps: float, slope: SlopeCache,
+                        stock_acc_mps2: float) -> tuple[float, float]:
+    """(lower, upper) acceleration bound [m/s²] at speed ``v_mps`` [m/s] on ``slope``.
+
+    ``bound`` None: stock mode, +-``stock_acc_mps2`` [m/s²]."""
+    if bound is None:
+        return -stock_acc_mps2, stock_acc_mps2
+    return bound.lower_mps2(slope), bound.upper_mps2(v_mps, slope.slope_deg)
+
+
+def no_roll_back_mps2(a_mps2: float, v_mps: float, dt_s: float) -> float:
+    """The acceleration [m/s²] to integrate over a frame of ``dt_s`` [s] at speed ``v_mps`` [m/s].
+
+    ``a_mps2`` itself, unless the frame would end below zero speed: then -v / dt, which stops the
+    vehicle exactly at 0. ``dt_s`` <= 0 (no frame to integrate): ``a_mps2``."""
+    if dt_s > 0.0 and v_mps + a_mps2 * dt_s < 0.0:
+        return -v_mps / dt_s
+    return a_mps2
+
+
+def bounded_acceleration_mps2(command_mps2: float, lower_mps2: float, upper_mps2: float, v_mps: float,
+                              dt_s: float) -> float:
+    """``command_mps2`` [m/s²] clipped to [lower, upper] [m/s²], then :func:`no_roll_back_mps2`."""
+    a = command_mps2
+    if a > upper_mps2:
+        a = upper_mps2
+    if a < lower_mps2:
+        a = lower_mps2
+    return no_roll_back_mps2(a, v_mps, dt_s)
+
+
+def bounded_accelerations_mps2(command_mps2: NDArray[np.float64], lower_mps2: NDArray[np.float64],
+                               upper_mps2: NDArray[np.float64], v_mps: NDArray[np.float64],
+                               dt_s: float) -> NDArray[np.float64]:
+    """:func:`bounded_acceleration_mps2` for arrays of vehicles (``dt_s`` > 0) [m/s²]."""
+    a = np.maximum(np.minimum(command_mps2, upper_mps2), lower_mps2)
+    return np.where(v_mps + a * dt_s < 0.0, -v_mps / dt_s, a)
+
+
+def check_mode(value: Any) -> str:
+    """Config ``acceleration_limits``: one of :data:`MODES`; ConfigError otherwise."""
+    if value not in MODES:
+        raise ConfigError("acceleration_limits", f"{value!r} is not one of {MODES}")
+    return str(value)
+
+
+def check_surface_mu(value: Any) -> float:
+    """Config ``surface_mu`` as a float inside :data:`SURFACE_MU_RANGE`; ConfigError otherwise."""
+    mu = float(value)
+    lo, hi = SURFACE_MU_RANGE
+    if not lo <= mu <= hi:
+        raise ConfigError("surface_mu", f"{mu} is outside the physical range [{lo}, {hi}]")
+    return mu
+
+
+@dataclass(frozen=True)
+class FittedUse:
+    """One category an env can draw, with the loads and grades it will drive with."""
+
+    load_field: str  #: config field named by a load error
+    category: VehicleCategory
+    load: LoadDistribution
+    grade_range_pct: tuple[float, float]  #: (min, max) grade [%] the category can meet
+
+
+def check_fitted_domains(registry: LimitsRegistry, uses: Iterable[FittedUse], grade_field: str) -> None:
+    """ConfigError unless every use's loads [kg] and grades [%] lie in its coefficient file's domain.
+
+    Loads only the coefficient files of the categories in ``uses``; checks them in order, the load
+    of each before its grade. ``grade_field``: the config field named by a grade error."""
+    for use in uses:
+        lim = registry.limits(use.category.limits_key)
+        name, load = use.category.name, use.load
+        l_lo, l_hi = lim.domain("load_kg")
+        if load.low_kg < l_lo or load.high_kg > l_hi:
+            raise ConfigError(use.load_field, f"{name} load [{load.low_kg:g}, {load.high_kg:g}] kg is outside the "
+                                              f"fitted domain [{l_lo:g}, {l_hi:g}] kg of its coefficient file")
+        s_lo, s_hi = lim.domain("slope_deg")
+        g_lo, g_hi = use.grade_range_pct
+        if grade_pct_to_slope_deg(g_lo) < s_lo - 1e-9 or grade_pct_to_slope_deg(g_hi) > s_hi + 1e-9:
+            raise ConfigError(
+                grade_field,
+                f"grade range [{g_lo:+.2f}, {g_hi:+.2f}] % is outside the fitted domain of {name}: "
+                f"[{slope_deg_to_grade_pct(s_lo):+.2f}, {slope_deg_to_grade_pct(s_hi):+.2f}] % "
+                f"([{s_lo:g}, {s_hi:g}] deg)",
+            )

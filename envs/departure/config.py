@@ -1,0 +1,291 @@
+"""Config of ``maxaccel/IntersectionDeparture-v0``: defaults, reward weights and validated settings.
+
+:func:`DepartureSettings.parse` checks every key of :data:`DEFAULT_CONFIG` (ConfigError naming the
+key) and, in realistic mode, that every category the ego, the traffic and the queue can draw has
+its loads and grades inside the fitted domain of its coefficient file (:mod:`envs.bounds`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from typing import Any
+
+from dynamics.errors import ConfigError
+from envs.accel_limits import LimitsRegistry
+from envs.bounds import FittedUse, check_fitted_domains, check_mode, check_surface_mu
+from envs.categories import (
+    DEFAULT_SURFACE_MU,
+    DEFAULT_TRAFFIC_MIX,
+    CategoryChoice,
+    LoadDistribution,
+    get_category,
+    number_or_pair,
+    parse_load,
+    parse_traffic_mix,
+)
+from envs.departure.observation import parse_features
+from envs.departure.road import MANOEUVRES, SignalTiming
+from envs.departure.traffic import TrafficParams
+
+#: stock-mode ego bound and default nominal range [m/s²]: highway-env 1.12.1 ContinuousAction
+#: ``acceleration_range`` default (-5, 5) (envs/common/action.py)
+STOCK_EGO_ACC_MPS2 = 5.0
+#: discrete action levels u (mapped like the continuous action): brake, ease, hold, half, full — design choice
+DISCRETE_LEVELS = (-1.0, -0.5, 0.0, 0.5, 1.0)
+#: highest accepted traffic flow per lane [veh/h]: the HCM base saturation flow
+MAX_FLOW_VPH = 1800.0
+#: accepted priority desired speeds [m/s]
+TRAFFIC_SPEED_RANGE_MPS = (3.0, 30.0)
+#: accepted queue lengths [vehicles]
+QUEUE_LENGTH_RANGE = (0, 4)
+#: accepted numbers of observed vehicles per lane
+VEHICLES_PER_LANE_RANGE = (1, 8)
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """Reward weights (signed: a negative weight is a penalty). See the env docstring for the terms."""
+
+    progress: float = 1.0  #: x (route distance driven / distance from start to exit), summed over the episode
+    arrival: float = 1.0  #: once, on arrival at the configured exit
+    collision: float = -5.0  #: once, on a crash or a red-light violation (highway-env's collision_reward)
+    time: float = -0.05  #: per second of episode time [1/s] — ESTIMATE (design choice)
+    jerk: float = -2.0e-4  #: x integral of jerk² over the step [1/(m²/s⁵)] — ESTIMATE (design choice)
+    imposed_decel: float = -0.5  #: x (largest imposed deceleration in the step - threshold)+ [s²/m]
+    #: deceleration of a priority vehicle that counts as imposed [m/s²]: 3.4 m/s², the comfortable
+    #: deceleration of AASHTO's stopping-sight-distance model (Green Book 2018, §3.2.2)
+    imposed_decel_threshold_mps2: float = 3.4
+
+
+_REWARD_KEYS = tuple(f.name for f in fields(RewardWeights))
+
+DEFAULT_CONFIG: dict[str, Any] = {
+    "acceleration_limits": "realistic",
+    "control": "stop_sign",
+    "action_type": "continuous",
+    "action_mapping": "nominal",
+    "nominal_acceleration_range_mps2": [-STOCK_EGO_ACC_MPS2, STOCK_EGO_ACC_MPS2],
+    "manoeuvre": "straight",
+    "ego_category": "V1",
+    "ego_load_kg": [0.0, 300.0],
+    # +-4 %: a moderate grade, below common urban/rural design maxima of 6-8 % — ESTIMATE
+    "grade_pct": [-4.0, 4.0],
+    # 400 veh/h per direction: a moderate two-lane load (HCM capacity ~1700 pc/h/ln) — ESTIMATE
+    "traffic_flow_vph": 400.0,
+    "traffic_mix": {"V1": 0.55, "V2": 0.35, "V3": 0.10},
+    "traffic_speed_mps": TrafficParams().desired_speed_mps,
+    "queue_length": 0,
+    "observation_features": {name: True for name in
+                             ("speed", "applied_acceleration", "last_command", "grade", "category", "load", "a_max")},
+    "vehicles_per_lane": 3,
+    "reward": {k: getattr(RewardWeights(), k) for k in _REWARD_KEYS},
+    "duration_s": 30.0,  # ESTIMATE: ~4x the clearing time of a loaded truck on an upgrade
+    "signal_wait_s": [6.0, 15.0],  # ESTIMATE (>= yellow 3.5 s + all-red 2 s)
+    "simulation_frequency": 10,  # Hz, design choice (speed; highway-env intersection uses 15)
+    "policy_frequency": 2,  # Hz, design choice
+    "surface_mu": DEFAULT_SURFACE_MU,
+    "limits_files": {},
+}
+#: config keys that change the spaces: not accepted by set_conditions
+SPACE_KEYS = ("action_type", "observation_features", "vehicles_per_lane")
+
+
+@dataclass(frozen=True)
+class DepartureSettings:
+    """Validated config of one :class:`envs.departure.env.IntersectionDepartureEnv` (see :meth:`parse`)."""
+
+    mode: str  #: ``acceleration_limits``
+    control: str  #: "stop_sign" or "signal"
+    action_type: str  #: "continuous" or "discrete"
+    action_mapping: str  #: "nominal" or "feasible"
+    nominal_lo_mps2: float  #: nominal map of u = -1 [m/s²]
+    nominal_hi_mps2: float  #: nominal map of u = +1 [m/s²]
+    manoeuvres: tuple[str, ...]  #: drawn uniformly per episode
+    ego: CategoryChoice
+    grade_pct: tuple[float, float]  #: uniform range of the episode grade [%]
+    flow_vph: tuple[float, float]  #: uniform range of the episode flow per lane [veh/h]
+    mix: CategoryChoice  #: priority traffic and queue
+    traffic_speed_mps: float  #: priority desired speed [m/s]
+    queue_length: int
+    features: tuple[str, ...]  #: enabled ego observation features
+    vehicles_per_lane: int  #: observed priority vehicles per lane
+    reward: RewardWeights
+    duration_s: float  #: truncation time [s]
+    signal_wait_s: tuple[float, float]  #: uniform range of the time to green [s]
+    sim_hz: int  #: simulation frequency [Hz]
+    policy_hz: int  #: policy frequency [Hz]
+    surface_mu: float  #: peak tyre-road friction coefficient [-]
+
+    @staticmethod
+    def parse(config: Mapping[str, Any], registry: LimitsRegistry) -> DepartureSettings:
+        """Validate ``config`` (all keys of :data:`DEFAULT_CONFIG`); ConfigError naming the first bad key."""
+        unknown = set(config) - set(DEFAULT_CONFIG)
+        if unknown:
+            raise ConfigError(sorted(unknown)[0], f"unknown config key; known: {sorted(DEFAULT_CONFIG)}")
+        mode = check_mode(config["acceleration_limits"])
+        control = _choice(config, "control", ("stop_sign", "signal"))
+        action_type = _choice(config, "action_type", ("continuous", "discrete"))
+        action_mapping = _choice(config, "action_mapping", ("nominal", "feasible"))
+        nominal_lo, nominal_hi = _nominal_range(config["nominal_acceleration_range_mps2"])
+        manoeuvres = _manoeuvres(config["manoeuvre"])
+        ego = _parse_ego(config["ego_category"], config["ego_load_kg"], registry, mode)
+        grade = _range("grade_pct", config["grade_pct"])
+        flow = _flow(config["traffic_flow_vph"])
+        mix = _traffic_mix(config["traffic_mix"])
+        speed, (v_lo, v_hi) = float(config["traffic_speed_mps"]), TRAFFIC_SPEED_RANGE_MPS
+        if not v_lo <= speed <= v_hi:
+            raise ConfigError("traffic_speed_mps", f"{speed} is outside [{v_lo:g}, {v_hi:g}] m/s")
+        queue = _integer("queue_length", config["queue_length"], QUEUE_LENGTH_RANGE)
+        features = _features(config["observation_features"])
+        vehicles_per_lane = _vehicles_per_lane(config["vehicles_per_lane"])
+        reward = _reward(config["reward"])
+        duration, sim_hz, policy_hz = _timing(config)
+        wait = _signal_wait(config["signal_wait_s"])
+        mu = check_surface_mu(config["surface_mu"])
+        out = DepartureSettings(
+            mode=mode, control=control, action_type=action_type, action_mapping=action_mapping,
+            nominal_lo_mps2=nominal_lo, nominal_hi_mps2=nominal_hi, manoeuvres=manoeuvres, ego=ego,
+            grade_pct=grade, flow_vph=flow, mix=mix, traffic_speed_mps=speed, queue_length=queue,
+            features=features, vehicles_per_lane=vehicles_per_lane, reward=reward, duration_s=duration,
+            signal_wait_s=wait, sim_hz=sim_hz, policy_hz=policy_hz, surface_mu=mu,
+        )
+        if mode == "realistic":
+            check_fitted_domains(registry, out.fitted_uses(), "grade_pct")
+        return out
+
+    def fitted_uses(self) -> list[FittedUse]:
+        """Every category the ego, the traffic and the queue can draw, with its loads and grades.
+
+        Priority traffic drives the level major road; the ego and queue vehicles the graded approach."""
+        mix_grades = self.grade_pct if self.queue_length > 0 else (0.0, 0.0)
+        return [FittedUse("ego_load_kg", cat, load, self.grade_pct) for cat, load in self.ego.drawable()] + [
+            FittedUse(f"traffic_mix.{cat.name}", cat, load, mix_grades) for cat, load in self.mix.drawable()]
+
+
+def _choice(config: Mapping[str, Any], key: str, allowed: tuple[str, ...]) -> str:
+    value = config[key]
+    if value not in allowed:
+        raise ConfigError(key, f"{value!r} is not one of {allowed}")
+    return str(value)
+
+
+def _range(field: str, value: Any, lo_ok: float = -math.inf) -> tuple[float, float]:
+    """A number or ``[low, high]`` with ``lo_ok <= low <= high``, both finite."""
+    lo, hi = number_or_pair(field, value)
+    if not (math.isfinite(lo) and math.isfinite(hi)) or hi < lo or lo < lo_ok:
+        raise ConfigError(field, f"needs {lo_ok:g} <= low <= high (finite), got [{lo}, {hi}]")
+    return lo, hi
+
+
+def _integer(field: str, value: Any, allowed: tuple[int, int]) -> int:
+    """An integer (not a bool) in the closed range ``allowed``."""
+    if not isinstance(value, int) or isinstance(value, bool) or not allowed[0] <= value <= allowed[1]:
+        raise ConfigError(field, f"must be an integer in [{allowed[0]}, {allowed[1]}], got {value!r}")
+    return value
+
+
+def _nominal_range(value: Any) -> tuple[float, float]:
+    lo, hi = _range("nominal_acceleration_range_mps2", value)
+    if not lo < 0.0 < hi:
+        raise ConfigError("nominal_acceleration_range_mps2", "needs low < 0 < high")
+    return lo, hi
+
+
+def _manoeuvres(value: Any) -> tuple[str, ...]:
+    if value == "random":
+        return MANOEUVRES
+    if value in MANOEUVRES:
+        return (value,)
+    raise ConfigError("manoeuvre", f"{value!r} is not one of {(*MANOEUVRES, 'random')}")
+
+
+def _parse_ego(cat_spec: Any, load_spec: Any, registry: LimitsRegistry, mode: str) -> CategoryChoice:
+    """``ego_category`` (a name or shares) with ``ego_load_kg`` (number, [low, high] or "random")."""
+    if isinstance(cat_spec, str):
+        shares = {cat_spec: 1.0}
+    elif isinstance(cat_spec, Mapping) and cat_spec:
+        shares = {str(k): float(v) for k, v in cat_spec.items()}
+    else:
+        raise ConfigError("ego_category", f"must be 'V1'|'V2'|'V3' or {{'V1': p, ...}}, got {cat_spec!r}")
+    names, probs, loads = [], [], []
+    for name, p in shares.items():
+        cat = get_category(name)
+        if not (math.isfinite(p) and p >= 0):
+            raise ConfigError(f"ego_category.{name}", f"probability must be >= 0, got {p}")
+        if load_spec == "random":
+            hi = cat.max_load_kg
+            if mode == "realistic" and p > 0:
+                hi = min(hi, registry.limits(cat.limits_key).domain("load_kg")[1])
+            load = LoadDistribution(0.0, hi)
+        else:
+            load = parse_load("ego_load_kg", load_spec, cat)
+        names.append(cat.name)
+        probs.append(p)
+        loads.append(load)
+    total = sum(probs)
+    if total <= 0:
+        raise ConfigError("ego_category", "the probabilities sum to zero")
+    return CategoryChoice(tuple(names), tuple(p / total for p in probs), tuple(loads))
+
+
+def _flow(value: Any) -> tuple[float, float]:
+    flow = _range("traffic_flow_vph", value, 0.0)
+    if flow[1] > MAX_FLOW_VPH:
+        raise ConfigError("traffic_flow_vph", "above 1800 veh/h per lane (HCM base saturation flow)")
+    return flow
+
+
+def _traffic_mix(spec: Any) -> CategoryChoice:
+    """Shares or ``{"share": p, "load_kg": ...}`` per category; a bare share gets the default loads."""
+    if not isinstance(spec, Mapping):
+        raise ConfigError("traffic_mix", f"must be a dict keyed by category, got {spec!r}")
+    return parse_traffic_mix({
+        k: (v if isinstance(v, Mapping)
+            else {"share": v, "load_kg": DEFAULT_TRAFFIC_MIX.get(k, {}).get("load_kg", 0.0)})
+        for k, v in spec.items()})
+
+
+def _features(spec: Any) -> tuple[str, ...]:
+    if not isinstance(spec, Mapping):
+        raise ConfigError("observation_features", "must be a dict feature -> bool")
+    try:
+        return parse_features(spec)
+    except KeyError as err:
+        raise ConfigError(f"observation_features.{err.args[0]}", "unknown ego feature") from None
+
+
+def _vehicles_per_lane(value: Any) -> int:
+    lo, hi = VEHICLES_PER_LANE_RANGE
+    if not isinstance(value, int) or not lo <= value <= hi:
+        raise ConfigError("vehicles_per_lane", f"must be an integer in [{lo}, {hi}], got {value!r}")
+    return value
+
+
+def _reward(spec: Any) -> RewardWeights:
+    if not isinstance(spec, Mapping):
+        raise ConfigError("reward", "must be a dict of weights")
+    bad = set(spec) - set(_REWARD_KEYS)
+    if bad:
+        raise ConfigError(f"reward.{sorted(bad)[0]}", f"unknown weight; known: {list(_REWARD_KEYS)}")
+    return RewardWeights(**{k: float(v) for k, v in spec.items()})
+
+
+def _timing(config: Mapping[str, Any]) -> tuple[float, int, int]:
+    """(duration [s], simulation frequency [Hz], policy frequency [Hz])."""
+    duration = float(config["duration_s"])
+    sim_hz, policy_hz = config["simulation_frequency"], config["policy_frequency"]
+    if not (isinstance(sim_hz, int) and isinstance(policy_hz, int) and policy_hz > 0 and sim_hz % policy_hz == 0):
+        raise ConfigError("simulation_frequency", "must be an integer multiple of policy_frequency")
+    if not duration * policy_hz >= 1:
+        raise ConfigError("duration_s", "must last at least one policy step")
+    return duration, sim_hz, policy_hz
+
+
+def _signal_wait(value: Any) -> tuple[float, float]:
+    wait = _range("signal_wait_s", value, 0.0)
+    timing = SignalTiming(0.0)
+    if wait[0] < timing.yellow_s + timing.all_red_s:
+        raise ConfigError("signal_wait_s", f"must be >= {timing.yellow_s + timing.all_red_s} s (yellow + all red)")
+    return wait

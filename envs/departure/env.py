@@ -1,0 +1,418 @@
+"""The ``maxaccel/IntersectionDeparture-v0`` environment: a gymnasium ``Env`` on the departure simulator.
+
+``step`` follows highway-env's ``AbstractEnv.step`` template: ``_simulate`` (the frames of one
+policy period, each ``_simulate_frame``), then ``_reward``, ``_is_terminated``, ``_is_truncated``,
+the observation and ``_info``.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from dynamics.errors import ConfigError
+from envs.accel_limits import LimitsRegistry
+from envs.bounds import VehicleBound
+from envs.categories import CATEGORIES, VehicleCategory
+from envs.departure.arrivals import PriorityArrivals
+from envs.departure.config import (
+    DEFAULT_CONFIG,
+    DISCRETE_LEVELS,
+    SPACE_KEYS,
+    STOCK_EGO_ACC_MPS2,
+    DepartureSettings,
+)
+from envs.departure.metrics import EpisodeMetrics, StepTally, step_reward
+from envs.departure.observation import OBS_BOUND, ObservationLayout, build_observation, observation_size
+from envs.departure.queue import build_queue, step_queue
+from envs.departure.render import render_scene
+from envs.departure.road import LANES, YELLOW_STOP_DECEL_MPS2, Route, SignalTiming, conflict_areas, make_route
+from envs.departure.traffic import (
+    CATEGORY_INDEX,
+    STOCK_TRAFFIC_ACC_MPS2,
+    LaneTraffic,
+    Obstacle,
+    RouteVehicle,
+    TrafficParams,
+    clear_times_s,
+    collisions,
+)
+
+#: the ego's command and bound coincide within this tolerance [m/s²] (``accel_at_bound``)
+AT_BOUND_TOL_MPS2 = 1e-9
+
+
+class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
+    """Depart from a minor-road stop line into crossing priority traffic, with realistic acceleration.
+
+    **Scene** (:mod:`envs.departure.road`): a four-leg junction; a two-way major road (one lane per
+    direction, 300 m simulated) and the ego on the south minor approach, at standstill with its
+    front bumper on the stop line (or behind ``queue_length`` queued vehicles). Control is a stop
+    sign (pure gap acceptance) or a signal that turns green after a random wait
+    (``signal_wait_s``) once the major road has had yellow (3.5 s) and all-red (2 s), so crossing
+    traffic has cleared. The scene plane rises north by the episode's ``grade_pct``: the approach
+    and the junction lie on that grade (uphill for the ego when positive), the major road is level
+    along its axis. Manoeuvres: ``straight`` (crosses both lanes), ``left`` (crosses eastbound,
+    merges into westbound), ``right`` (merges into eastbound).
+
+    **Action space**: ``action_type="continuous"``: ``Box(-1, 1, (1,), float32)``, the
+    longitudinal acceleration command u (steering follows the route). ``"discrete"``:
+    ``Discrete(5)``, u in (-1, -0.5, 0, 0.5, 1) (brake, ease, hold, half, full). ``action_mapping``:
+    ``"nominal"``: u >= 0 -> u x high, u < 0 -> |u| x low of the fixed
+    ``nominal_acceleration_range_mps2`` (default [-5, 5] m/s², highway-env's ContinuousAction range),
+    so the command can exceed what the vehicle can do; ``"feasible"``: the same piecewise-linear map
+    onto the *current* feasible range [braking bound, a_max(v)], recomputed every frame, so u = 1 is
+    always "full throttle". Both: u = 0 -> 0 m/s². The command is then clipped to the bounds (below).
+
+    **Bounds** (``acceleration_limits``): ``"realistic"``: above a_max(v, grade, load) of the ego's
+    category (``dynamics.load_limits``), below -(min(b_brake, mu g cos a) + g sin a) (see
+    :mod:`envs.bounds`); traffic likewise. ``"stock"``: highway-env's idealized limits,
+    ego +-5 m/s², traffic IDM clipped at +-6 m/s², grade without effect. Both: sizes and IDM
+    parameters per category, and nobody rolls backwards.
+
+    **Observation space**: ``Box(-5, 5, (n,), float32)``, see :mod:`envs.departure.observation`: the
+    switchable ego features (``observation_features``: speed, applied_acceleration, last_command,
+    grade, category, load, a_max), scene features (route position, vehicle ahead, signal state,
+    time, manoeuvre, conflict kinds) and the kinematics of the ``vehicles_per_lane`` nearest priority
+    vehicles per major lane. n = 75 with the defaults.
+
+    **Priority traffic** (:mod:`envs.departure.traffic`, :mod:`envs.departure.arrivals`): Poisson
+    arrivals of ``traffic_flow_vph`` per direction, categories from ``traffic_mix``, IDM at
+    ``traffic_speed_mps`` +- 10 %. A driver reacts to a minor-road vehicle that has committed
+    (front > 0.5 m past the stop line) and not yet cleared its lane, after a reaction time uniform
+    in [0.7, 1.5] s, braking with IDM up to its own realistic braking bound. Traffic never crashes
+    into traffic (tested over seeded episodes).
+
+    **Reward** (weights ``reward``, defaults in :class:`envs.departure.config.RewardWeights`), per
+    policy step: ``progress`` x Δs / (s_exit - s_start) + ``time`` x Δt + ``jerk`` x Σ j² dt
+    + ``imposed_decel`` x max(0, d_max - ``imposed_decel_threshold_mps2``)
+    + ``arrival`` (once, on arrival) + ``collision`` (once, on crash or red-light violation).
+    d_max: the largest deceleration in the step of a priority vehicle whose binding IDM constraint
+    is the ego.
+
+    **Start state**: ego at rest, category/load from ``ego_category``/``ego_load_kg``, grade from
+    ``grade_pct``, manoeuvre from ``manoeuvre``, flow from ``traffic_flow_vph`` (number or
+    [low, high], uniform per episode); priority traffic pre-placed at its headway distribution.
+
+    **Episode end**: *terminated* on a crash of the ego, a red-light violation (signal variant:
+    entering the major road before green) or arrival at the configured exit (front bumper
+    30 m past the junction area); *truncated* when ``duration_s`` (default 30 s) has elapsed.
+
+    **Info** (every step): ``accel_at_bound`` (last frame: the applied ego acceleration equals the
+    upper or lower bound while the command asked for more), ``applied_acceleration_mps2``,
+    ``command_acceleration_mps2``, ``a_max_mps2``, ``a_min_mps2``, ``speed_mps``, ``grade_pct``,
+    ``ego_category``, ``ego_load_kg``, ``manoeuvre``, ``acceleration_limits``, ``signal_green``,
+    ``lag_s`` (per lane (E, W): time until the next priority vehicle reaches the ego's conflict
+    area at its speed; inf if none or no conflict), ``conflict_occupied`` (per lane),
+    ``ego_clear_time_s`` (per lane: time the ego needs from rest at the stop line at full throttle
+    to clear that lane's conflict area; computed at reset), ``leader_gap_m``, ``traffic_crashes``,
+    ``elapsed_s``; and with running values, final at the last step: ``is_success`` (arrived at the
+    configured exit), ``crashed``, ``red_light_violation``, ``time_to_clear_s`` (from the start
+    until the ego's rear passed the end of the junction area; **if never, the elapsed episode time**,
+    a censored value: check ``cleared``), ``cleared`` (bool),
+    ``max_decel_imposed_mps2`` (largest deceleration of a priority vehicle attributable to the
+    ego, positive, 0 if none), ``jerk_rms`` (ego, m/s³, over all frames so far).
+
+    **Config keys**: see :data:`envs.departure.config.DEFAULT_CONFIG` and docs/envs.md. ``set_conditions(**kwargs)``
+    changes any key except ``action_type``, ``observation_features``, ``vehicles_per_lane``
+    between episodes (validated at once, effective at the next reset; ``VecEnv.env_method``).
+
+    **Version history**: v0 (maxaccel 0.1.0): first release. Own light-weight simulator on fixed
+    routes (no highway-env road network); categories, bounds and grade profiles from :mod:`envs`.
+    """
+
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
+
+    def __init__(self, config: dict[str, Any] | None = None, render_mode: str | None = None) -> None:
+        super().__init__()
+        self.render_mode = render_mode
+        self._registry = LimitsRegistry(dict((config or {}).get("limits_files") or {}))
+        self.config: dict[str, Any] = copy.deepcopy(DEFAULT_CONFIG)
+        self.config.update(copy.deepcopy(config or {}))
+        #: settings of the next episode (``set_conditions`` replaces them)
+        self._settings = DepartureSettings.parse(self.config, self._registry)
+        #: settings of the running episode
+        self._active = self._settings
+        n_obs = observation_size(self._settings.features, self._settings.vehicles_per_lane)
+        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n_obs,), np.float32)
+        if self._settings.action_type == "continuous":
+            self.action_space: spaces.Space[Any] = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        else:
+            self.action_space = spaces.Discrete(len(DISCRETE_LEVELS))
+        self._obs = np.zeros(n_obs, dtype=np.float32)
+        self._traffic = TrafficParams()
+        self.lanes: list[LaneTraffic] = []
+        self.queue: list[RouteVehicle] = []
+        self.ego: RouteVehicle | None = None
+        self.signal: SignalTiming | None = None
+        self.t_s = 0.0  #: episode time [s]
+        self.metrics = EpisodeMetrics()
+
+    # ---------------------------------------------------------------- configuration
+    @classmethod
+    def default_config(cls) -> dict[str, Any]:
+        """A copy of :data:`envs.departure.config.DEFAULT_CONFIG`."""
+        return copy.deepcopy(DEFAULT_CONFIG)
+
+    def set_conditions(self, **kwargs: Any) -> None:
+        """Update config entries (limits mode, grade, ego category/load, flow, ...) for the next reset.
+
+        Validated at once (ConfigError, config unchanged). Keys that change the spaces are refused.
+        Usable as ``vec_env.env_method("set_conditions", acceleration_limits="stock", grade_pct=4.0)``.
+        """
+        for key in kwargs:
+            if key in SPACE_KEYS:
+                raise ConfigError(key, "changes the observation/action space; make a new env instead")
+        candidate = copy.deepcopy(self.config)
+        candidate.update(copy.deepcopy(kwargs))
+        registry = self._registry
+        if "limits_files" in kwargs:
+            registry = LimitsRegistry(dict(kwargs["limits_files"] or {}))
+        settings = DepartureSettings.parse(candidate, registry)
+        self.config, self._settings, self._registry = candidate, settings, registry
+
+    @property
+    def acceleration_limits(self) -> str:
+        """The mode of the next episode, ``"stock"`` or ``"realistic"``."""
+        return self._settings.mode
+
+    # ---------------------------------------------------------------- episode set-up
+    def _bound(self, name: str, load_kg: float) -> VehicleBound | None:
+        """The bound of a ``name`` vehicle with ``load_kg`` [kg] in this episode (None in stock mode)."""
+        if self._active.mode != "realistic":
+            return None
+        return VehicleBound.make(self._registry, CATEGORIES[name], load_kg, self._active.surface_mu)
+
+    def _route_vehicle(self, route: Route, name: str, load_kg: float, grade_pct: float, s_m: float) -> RouteVehicle:
+        """A ``name`` vehicle with ``load_kg`` [kg] at route coordinate ``s_m`` [m] on a scene graded ``grade_pct``."""
+        cat = CATEGORIES[name]
+        return RouteVehicle(route=route, category=cat, cat_index=CATEGORY_INDEX[name], load_kg=load_kg,
+                            bound=self._bound(name, load_kg), grade=route.grade_profile(grade_pct).at,
+                            areas=conflict_areas(route, cat.length_m, cat.width_m), s_m=s_m)
+
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        st = self._active = self._settings
+        rng = self.np_random
+        self.dt_s = 1.0 / st.sim_hz
+        self.frames_per_step = st.sim_hz // st.policy_hz
+        self.t_s = 0.0
+        self._layout = ObservationLayout(st.features, st.vehicles_per_lane, st.duration_s)
+        manoeuvre = st.manoeuvres[int(rng.integers(len(st.manoeuvres)))]
+        cat, load = st.ego.sample(rng)
+        self.grade_episode_pct = grade = _uniform(rng, st.grade_pct)
+        self.flow_vph = _uniform(rng, st.flow_vph)
+        wait = float(rng.uniform(*st.signal_wait_s))
+        self.signal = SignalTiming(wait) if st.control == "signal" else None
+        self._yellow_done = False
+        self.queue, ego_front_m = build_queue(st.queue_length, st.mix, rng, grade, st.traffic_speed_mps,
+                                              self._route_vehicle)
+        self.ego = self._place_ego(make_route(manoeuvre), cat, load, grade, ego_front_m)
+        self._arrivals = PriorityArrivals(rng, st.mix, st.traffic_speed_mps, self.flow_vph, self._bound,
+                                          self._traffic)
+        self.lanes = [LaneTraffic(k) for k in range(len(LANES))]
+        for lane in self.lanes:
+            self._arrivals.populate(lane)
+        self.metrics = EpisodeMetrics()
+        self._at_bound = False
+        self._u = 0.0
+        return self._observe(), self._info()
+
+    def _place_ego(self, route: Route, cat: VehicleCategory, load_kg: float, grade_pct: float,
+                   front_m: float) -> RouteVehicle:
+        """The ego at rest with its front bumper at ``front_m`` [m]; sets its clearing times from the line."""
+        ego = self._route_vehicle(route, cat.name, load_kg, grade_pct, front_m - 0.5 * cat.length_m)
+        ego.update_bounds(STOCK_EGO_ACC_MPS2)
+        at_line = self._route_vehicle(route, cat.name, load_kg, grade_pct, -0.5 * cat.length_m)
+        self.ego_clear_time_s = clear_times_s(at_line, lambda v, s: math.inf, STOCK_EGO_ACC_MPS2)
+        self._start_front_m = ego.front_m
+        #: route coordinate at which the ego enters the major road [m]
+        self._red_entry_s_m = min((a.route_in_m for a in ego.areas if a is not None), default=math.inf)
+        return ego
+
+    # ---------------------------------------------------------------- stepping
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        self._require_ego()
+        self._u = self._action_level(action)
+        tally = self._simulate()
+        reward = self._reward(tally)
+        terminated = self._is_terminated()
+        truncated = self._is_truncated()
+        return self._observe(), reward, terminated, truncated, self._info()
+
+    def _require_ego(self) -> RouteVehicle:
+        if self.ego is None:
+            raise RuntimeError("call reset() before step()")
+        return self.ego
+
+    def _action_level(self, action: Any) -> float:
+        """The action as u in [-1, 1] (a non-finite continuous action counts as 0)."""
+        if self._active.action_type == "continuous":
+            u = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
+            return min(1.0, max(-1.0, u)) if math.isfinite(u) else 0.0
+        return DISCRETE_LEVELS[int(action)]
+
+    def _simulate(self) -> StepTally:
+        """The frames of one policy period; stops early once the episode has ended."""
+        tally = StepTally(start_front_m=self._require_ego().front_m)
+        for _ in range(self.frames_per_step):
+            self._simulate_frame(tally)
+            if self.metrics.ended:
+                break
+        self.metrics.max_imposed_decel_mps2 = max(self.metrics.max_imposed_decel_mps2, tally.max_imposed_decel_mps2)
+        return tally
+
+    def _simulate_frame(self, tally: StepTally) -> None:
+        """One frame: priority lanes, queue, ego, clock, arrivals, collisions, episode events."""
+        stop_line = self._major_stop_line()
+        for k, lane in enumerate(self.lanes):
+            crashes, imposed = lane.step(self.dt_s, self.t_s, self._obstacles(k), stop_line, STOCK_TRAFFIC_ACC_MPS2)
+            self.metrics.traffic_crashes += crashes
+            tally.max_imposed_decel_mps2 = max(tally.max_imposed_decel_mps2, imposed)
+        step_queue(self.queue, self.lanes, self._minor_green(), self._active.traffic_speed_mps, self.dt_s)
+        self._ego_frame(tally)
+        self.metrics.frames += 1
+        self.t_s = self.metrics.frames / self._active.sim_hz  # exact multiples of the frame time
+        for lane in self.lanes:
+            lane.drop_leaving()
+            self._arrivals.spawn(lane, self.t_s)
+        ego_crashed, traffic_crashes = collisions(self._require_ego(), self.queue, self.lanes)
+        self.metrics.crashed = self.metrics.crashed or ego_crashed
+        self.metrics.traffic_crashes += traffic_crashes
+        self._update_events()
+
+    def _major_stop_line(self) -> bool:
+        """Signal variant: whether the major road must stop now; at yellow onset its drivers decide."""
+        if self.signal is None:
+            return False
+        stop_line = self.signal.major_must_stop(self.t_s)
+        if stop_line and not self._yellow_done:
+            for lane in self.lanes:
+                lane.decide_yellow(YELLOW_STOP_DECEL_MPS2)
+            self._yellow_done = True
+        return stop_line
+
+    def _minor_green(self) -> bool:
+        """The minor approach may go (always without a signal)."""
+        return self.signal is None or self.signal.minor_green(self.t_s)
+
+    def _obstacles(self, lane_idx: int) -> list[Obstacle]:
+        """The minor-road actors major lane ``lane_idx`` reacts to: committed queue vehicles, then the ego."""
+        out = []
+        for qv in self.queue:
+            ob = qv.obstacle(lane_idx, self.t_s)
+            if ob is not None:
+                out.append(ob)
+        ob = self._require_ego().obstacle(lane_idx, self.t_s)
+        if ob is not None:
+            ob.is_ego = True
+            out.append(ob)
+        return out
+
+    def _command(self, ego: RouteVehicle) -> float:
+        """The ego's acceleration command [m/s²] for the action level u (nominal or feasible map)."""
+        u = self._u
+        st = self._active
+        if st.action_mapping == "nominal":
+            return u * st.nominal_hi_mps2 if u >= 0.0 else -u * st.nominal_lo_mps2
+        return u * ego.a_hi_mps2 if u >= 0.0 else -u * ego.a_lo_mps2
+
+    def _ego_frame(self, tally: StepTally) -> None:
+        """Bound and integrate the ego's command; accumulate its jerk."""
+        ego = self._require_ego()
+        a_prev = ego.a_mps2
+        ego.update_bounds(STOCK_EGO_ACC_MPS2)
+        cmd = self._command(ego)
+        a = ego.apply(cmd, self.dt_s)
+        tol = AT_BOUND_TOL_MPS2
+        self._at_bound = (cmd > ego.a_hi_mps2 + tol and a >= ego.a_hi_mps2 - tol) or (
+            cmd < ego.a_lo_mps2 - tol and a <= ego.a_lo_mps2 + tol)
+        jerk = (a - a_prev) / self.dt_s
+        tally.jerk_sq_dt += jerk * jerk * self.dt_s
+        self.metrics.jerk_sq_sum += jerk * jerk
+
+    def _update_events(self) -> None:
+        """Red-light violation, time to clear the junction area, arrival."""
+        ego, m = self._require_ego(), self.metrics
+        if not self._minor_green() and ego.s_m >= self._red_entry_s_m:
+            m.red_light_violation = True
+        if math.isnan(m.time_to_clear_s) and ego.rear_m >= ego.route.s_clear_m:
+            m.time_to_clear_s = self.t_s
+        if ego.front_m >= ego.route.s_exit_m:
+            m.arrived = True
+
+    def _reward(self, tally: StepTally) -> float:
+        ego = self._require_ego()
+        exit_m = ego.route.s_exit_m
+        return step_reward(self._active.reward, tally, min(ego.front_m, exit_m) - tally.start_front_m,
+                           exit_m - self._start_front_m, self._active.policy_hz, self.metrics)
+
+    def _is_terminated(self) -> bool:
+        """A crash, a red-light violation or the arrival."""
+        return self.metrics.ended
+
+    def _is_truncated(self) -> bool:
+        """``duration_s`` has elapsed without termination."""
+        return not self.metrics.ended and self.t_s >= self._active.duration_s - 1e-9
+
+    # ---------------------------------------------------------------- outputs
+    def _leader(self) -> RouteVehicle | None:
+        return self.queue[-1] if self.queue else None
+
+    def _observe(self) -> np.ndarray:
+        return build_observation(self._obs, self._layout, self._require_ego(), self.lanes, self._leader(),
+                                 self.signal, self.t_s).copy()
+
+    def render(self) -> np.ndarray | None:  # type: ignore[override]
+        """``render_mode="rgb_array"``: a top view (H, W, 3) uint8, see :mod:`envs.departure.render`."""
+        if self.render_mode != "rgb_array" or self.ego is None:
+            return None
+        state = None if self.signal is None else ("green" if self._minor_green() else "red")
+        return render_scene(self.ego, self.queue, self.lanes, state)
+
+    def _conflict_state(self, ego: RouteVehicle) -> tuple[tuple[float, ...], tuple[bool, ...]]:
+        """Per major lane: (lag [s] until the next priority vehicle reaches the ego's conflict area, occupied)."""
+        lags, occupied = [], []
+        for k, area in enumerate(ego.areas):
+            lag, occ = (math.inf, False) if area is None else self.lanes[k].lag_s(area.entry_s_m, area.exit_s_m)[:2]
+            lags.append(lag)
+            occupied.append(occ)
+        return tuple(lags), tuple(occupied)
+
+    def _info(self) -> dict[str, Any]:
+        ego = self._require_ego()
+        lags, occupied = self._conflict_state(ego)
+        leader = self._leader()
+        return {
+            "accel_at_bound": bool(self._at_bound),
+            "applied_acceleration_mps2": float(ego.a_mps2),
+            "command_acceleration_mps2": float(ego.command_mps2),
+            "a_max_mps2": float(ego.a_hi_mps2),
+            "a_min_mps2": float(ego.a_lo_mps2),
+            "speed_mps": float(ego.v_mps),
+            "grade_pct": float(ego.grade_pct),
+            "ego_category": ego.category.name,
+            "ego_load_kg": float(ego.load_kg),
+            "manoeuvre": ego.route.manoeuvre,
+            "acceleration_limits": self._active.mode,
+            "signal_green": bool(self._minor_green()),
+            "lag_s": lags,
+            "conflict_occupied": occupied,
+            "ego_clear_time_s": self.ego_clear_time_s,
+            "leader_gap_m": math.inf if leader is None else float(leader.rear_m - ego.front_m),
+            "ego_front_m": float(ego.front_m),
+            **self.metrics.info(self.t_s),
+        }
+
+
+def _uniform(rng: np.random.Generator, bounds: tuple[float, float]) -> float:
+    """Uniform on [low, high]; ``low`` without a random number when the range is a point."""
+    lo, hi = bounds
+    return float(rng.uniform(lo, hi)) if lo < hi else lo

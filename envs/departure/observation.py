@@ -1,0 +1,145 @@
+"""Observation of ``maxaccel/IntersectionDeparture-v0``: a flat, normalized float32 vector.
+
+Layout (in this order; every block is always present except the switchable ego features):
+
+1. **ego features** (each switchable through ``observation_features``):
+   ``speed`` v / 20 m/s; ``applied_acceleration`` a / 5 m/s²; ``last_command`` command / 5 m/s²;
+   ``grade`` grade_pct / 10 %; ``category`` one-hot (V1, V2, V3); ``load`` load / category max load;
+   ``a_max`` current upper acceleration bound / 5 m/s² (stock mode: 5 m/s² -> 1).
+2. **scene** (9): ego front bumper relative to the stop line / 50 m; ego rear relative to the
+   end of the junction area / 50 m; bumper gap to the vehicle ahead on the ego's route / 50 m
+   (1 if none); its speed / 20 m/s; signal variant flag; minor green flag; elapsed time / duration;
+   time since green / 10 s (0 before green or without signal); collision-free flag of the last
+   frame (always 1 in a live episode).
+3. **manoeuvre** one-hot (straight, left, right) (3) and the conflict kind of each major lane
+   one-hot (none, cross, merge) x (eastbound, westbound) (6).
+4. **vehicles** for each major lane (eastbound, westbound) the ``vehicles_per_lane`` priority
+   vehicles nearest to the ego's conflict area that have not left it, nearest first, 8 features:
+   presence; dx, dy to the ego centre / 100 m; vx / 20 m/s; distance of its front to the conflict
+   entry / 100 m (negative: inside); time to reach the entry at its speed / 10 s (clipped to
+   [0, 1], 0 if inside); length / 20 m; acceleration / 5 m/s².
+
+All entries are clipped to [-5, 5], the observation space's bounds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from envs.departure.road import CONFLICTS, LANE_DIR, LANE_Y_M, MANOEUVRES, SignalTiming, lane_s, lane_x
+from envs.departure.traffic import LaneTraffic, RouteVehicle
+
+
+@dataclass(frozen=True)
+class EgoFeature:
+    """One switchable ego feature: how many entries it has and how they are read off the ego."""
+
+    size: int
+    values: Callable[[RouteVehicle], tuple[float, ...]]
+
+
+#: the switchable ego features, in layout order
+EGO_FEATURES: dict[str, EgoFeature] = {
+    "speed": EgoFeature(1, lambda ego: (ego.v_mps / 20.0,)),
+    "applied_acceleration": EgoFeature(1, lambda ego: (ego.a_mps2 / 5.0,)),
+    "last_command": EgoFeature(1, lambda ego: (ego.command_mps2 / 5.0,)),
+    "grade": EgoFeature(1, lambda ego: (ego.grade_pct / 10.0,)),
+    "category": EgoFeature(3, lambda ego: tuple(float(ego.cat_index == k) for k in range(3))),
+    "load": EgoFeature(1, lambda ego: (ego.load_kg / ego.category.max_load_kg,)),
+    "a_max": EgoFeature(1, lambda ego: (ego.a_hi_mps2 / 5.0,)),
+}
+SCENE_SIZE = 9 + 3 + 6
+VEHICLE_FEATURES = ("presence", "dx", "dy", "vx", "dist_to_conflict", "time_to_conflict", "length", "acceleration")
+OBS_BOUND = 5.0
+
+
+def parse_features(spec: Mapping[str, bool] | None) -> tuple[str, ...]:
+    """The enabled ego features, in layout order. Unknown names raise KeyError (the env maps it)."""
+    enabled = dict.fromkeys(EGO_FEATURES, True)
+    for key, value in (spec or {}).items():
+        if key not in EGO_FEATURES:
+            raise KeyError(key)
+        enabled[key] = bool(value)
+    return tuple(k for k in EGO_FEATURES if enabled[k])
+
+
+def observation_size(features: Sequence[str], vehicles_per_lane: int) -> int:
+    """Length of the observation vector with the ego ``features`` and ``vehicles_per_lane``."""
+    return sum(EGO_FEATURES[f].size for f in features) + SCENE_SIZE + 2 * vehicles_per_lane * len(VEHICLE_FEATURES)
+
+
+@dataclass(frozen=True)
+class ObservationLayout:
+    """What the observation contains: enabled ego features, observed vehicles per lane, episode length."""
+
+    features: tuple[str, ...]
+    vehicles_per_lane: int
+    duration_s: float  #: episode duration [s], normalizes the elapsed time
+
+
+def build_observation(out: NDArray[np.float32], layout: ObservationLayout, ego: RouteVehicle,
+                      lanes: Sequence[LaneTraffic], leader: RouteVehicle | None, signal: SignalTiming | None,
+                      t_s: float) -> NDArray[np.float32]:
+    """Fill ``out`` (length :func:`observation_size`) at time ``t_s`` [s] and return it."""
+    vals: list[float] = []
+    for f in layout.features:
+        vals.extend(EGO_FEATURES[f].values(ego))
+    vals.extend(_scene(ego, leader, signal, t_s, layout.duration_s))
+    cx, cy = ego.route.point(ego.s_m)
+    for lane_idx, lane in enumerate(lanes):
+        vals.extend(_lane_vehicles(ego, lane_idx, lane, cx, cy, layout.vehicles_per_lane))
+    arr = np.asarray(vals, dtype=np.float32)
+    if not np.all(np.isfinite(arr)):
+        arr = np.nan_to_num(arr, nan=0.0, posinf=OBS_BOUND, neginf=-OBS_BOUND)
+    np.clip(arr, -OBS_BOUND, OBS_BOUND, out=out)
+    return out
+
+
+def _scene(ego: RouteVehicle, leader: RouteVehicle | None, signal: SignalTiming | None, t_s: float,
+           duration_s: float) -> list[float]:
+    """The scene block: route position, vehicle ahead, signal, time, manoeuvre and conflict kinds."""
+    route = ego.route
+    if leader is not None:
+        gap, v_lead = (leader.rear_m - ego.front_m) / 50.0, leader.v_mps / 20.0
+    else:
+        gap, v_lead = 1.0, 0.0
+    green = signal is None or signal.minor_green(t_s)
+    since_green = min(max(t_s - signal.green_s, 0.0), 10.0) / 10.0 if signal is not None and green else 0.0
+    vals = [ego.front_m / 50.0, (ego.rear_m - route.s_clear_m) / 50.0, min(gap, 1.0), v_lead,
+            float(signal is not None), float(green), t_s / duration_s, since_green, 1.0]
+    m = MANOEUVRES.index(route.manoeuvre)
+    vals.extend(float(m == k) for k in range(3))
+    for kind in CONFLICTS[route.manoeuvre]:
+        vals.extend(float(kind == k) for k in range(3))
+    return vals
+
+
+def _lane_vehicles(ego: RouteVehicle, lane_idx: int, lane: LaneTraffic, cx: float, cy: float,
+                   vehicles_per_lane: int) -> list[float]:
+    """The vehicles block of one major lane, zero-padded to ``vehicles_per_lane`` vehicles.
+
+    ``cx``, ``cy``: the ego centre [m]."""
+    area = ego.areas[lane_idx]
+    if area is not None:
+        entry, exit_ = area.entry_s_m, area.exit_s_m
+    else:  # not in conflict: measure to the ego's abscissa
+        entry = exit_ = lane_s(lane_idx, cx)
+    vals: list[float] = []
+    idx = np.nonzero(lane.rear <= exit_)[0][:vehicles_per_lane].tolist() if lane.n else []
+    for i in idx:
+        s_i, v_i, l_i = float(lane.s[i]), float(lane.v[i]), float(lane.length[i])
+        dist = entry - (s_i + 0.5 * l_i)
+        ttc = 0.0 if dist <= 0.0 else (min(dist / v_i, 10.0) if v_i > 0.1 else 10.0)
+        vals.extend((1.0, (lane_x(lane_idx, s_i) - cx) / 100.0, (LANE_Y_M[lane_idx] - cy) / 100.0,
+                     LANE_DIR[lane_idx] * v_i / 20.0, dist / 100.0, ttc / 10.0, l_i / 20.0,
+                     float(lane.a[i]) / 5.0))
+    vals.extend([0.0] * (len(VEHICLE_FEATURES) * (vehicles_per_lane - len(idx))))
+    return vals
+
+
+__all__ = ["EGO_FEATURES", "OBS_BOUND", "EgoFeature", "VEHICLE_FEATURES", "ObservationLayout", "build_observation",
+           "observation_size", "parse_features"]
