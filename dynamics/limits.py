@@ -34,7 +34,6 @@ Queries outside a variable's fitted ``domain`` are clamped to the domain before 
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
@@ -45,6 +44,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dynamics.errors import ConfigError
+from dynamics.files import parse_json, read_text
 
 SCHEMA = "maxaccel.limits"
 SCHEMA_VERSION = 1
@@ -391,8 +391,40 @@ def _fast_eval(
     return out.reshape(shape), flags.reshape(shape)
 
 
+#: unit and plausible domain of each variable a coefficient file may have: speeds of road vehicles
+#: (≤ 100 m/s = 360 km/h, above any road vehicle's top speed), road slopes (|slope| ≤ 45°: the steepest
+#: public roads are about 35 % ≈ 19°, Baldwin Street, Guinness World Records 2019), additional loads
+#: (≤ 100 t, more than the 44 t gross combination mass of Directive 96/53/EC); engineering bounds
+VARIABLE_RULES: dict[str, tuple[str, float, float]] = {
+    "v_mps": ("m/s", 0.0, 100.0),
+    "slope_deg": ("deg", -45.0, 45.0),
+    "load_kg": ("kg", 0.0, 100_000.0),
+}
+#: a_max [m/s²] must lie in this range everywhere on a file's domain. Lower: free fall (no
+#: full-throttle acceleration is below -g); upper: 2 g, above the quickest production car's average
+#: 0-100 km/h acceleration (Rimac Nevera, manufacturer's 1.85 s ⇒ 15 m/s²). Engineering bounds.
+PLAUSIBLE_A_MAX_MPS2 = (-9.81, 20.0)
+#: the highest polynomial degree per axis a file may carry (Table 1 uses at most 8)
+MAX_DEGREE = 20
+#: a variable's scale must lie within this factor of its domain's half-width (ours: exactly 1)
+SCALE_FACTOR_RANGE = (1e-3, 1e3)
+#: the categories of the packaged files; a file's category must be one of these or a user category
+#: name (letters, digits, "-" and "_", at most 32 characters)
+_CATEGORY_CHARS = set("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_")
+
+
+def _finite_number(value: Any, field: str) -> float:
+    """A finite real number (not a bool, not a string). Raises ConfigError naming ``field``."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(field, f"must be a number, got {value!r}")
+    out = float(value)
+    if not np.isfinite(out):
+        raise ConfigError(field, f"must be finite, got {value!r}")
+    return out
+
+
 def _check_header(data: Any, origin: str) -> None:
-    """Schema, version, required keys and basis of a parsed coefficient file. Raises ConfigError."""
+    """Schema, version, required keys, category and basis of a parsed coefficient file. Raises ConfigError."""
     if not isinstance(data, dict) or data.get("schema") != SCHEMA:
         raise ConfigError(origin, f"not a maxaccel coefficient file (schema must be {SCHEMA!r})")
     if data.get("schema_version") != SCHEMA_VERSION:
@@ -403,41 +435,166 @@ def _check_header(data: Any, origin: str) -> None:
     for key in ("category", "variables", "degrees", "coefficients", "model_version"):
         if key not in data:
             raise ConfigError(f"{origin}: {key}", "missing")
+    category = data["category"]
+    if not isinstance(category, str) or not 0 < len(category) <= 32 or not set(category) <= _CATEGORY_CHARS:
+        raise ConfigError(f"{origin}: category", f"must be a name of letters, digits, - and _, got {category!r}")
+    if not isinstance(data["model_version"], str):
+        raise ConfigError(f"{origin}: model_version", "must be a string")
     if data.get("basis", "power") not in ("power", "gear_spline"):
         raise ConfigError(f"{origin}: basis", f"unknown basis {data.get('basis')!r}")
 
 
-def _variable_from_dict(var: dict[str, Any], i: int, origin: str) -> LimitVariable:
-    """One entry of a coefficient file's ``variables``: known name, finite ordered domain, positive scale."""
+def _variable_from_dict(var: Any, i: int, origin: str, scaled: bool) -> LimitVariable:
+    """One entry of ``variables``: a known name with its unit, a finite ordered domain inside the
+    variable's plausible range, a finite center and scale, and for the ``scaled`` (power) basis a
+    scale comparable to the domain and a center near it (the spline basis evaluates unscaled inputs)."""
+    where = f"{origin}: variables[{i}]"
+    if not isinstance(var, dict):
+        raise ConfigError(where, "must be a mapping {name, unit, domain, center, scale}")
     name = var.get("name")
-    if name not in KNOWN_VARIABLES:
-        raise ConfigError(f"{origin}: variables[{i}].name", f"{name!r} is not one of {KNOWN_VARIABLES}")
-    lo, hi = (float(x) for x in var["domain"])
-    scale = float(var.get("scale", 1.0))
-    if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
-        raise ConfigError(f"{origin}: variables[{i}].domain", f"{var['domain']!r} is not an interval")
-    if not (np.isfinite(scale) and scale > 0):
-        raise ConfigError(f"{origin}: variables[{i}].scale", "must be a positive number")
-    return LimitVariable(name, str(var.get("unit", "")), (lo, hi), float(var.get("center", 0.0)), scale)
+    if not isinstance(name, str) or name not in VARIABLE_RULES:
+        raise ConfigError(f"{where}.name", f"{name!r} is not one of {KNOWN_VARIABLES}")
+    unit, lo_ok, hi_ok = VARIABLE_RULES[name]
+    if var.get("unit", unit) != unit:
+        raise ConfigError(f"{where}.unit", f"{name} is in {unit}, got {var.get('unit')!r}")
+    domain = var.get("domain")
+    if not isinstance(domain, list | tuple) or len(domain) != 2:
+        raise ConfigError(f"{where}.domain", f"must be [low, high], got {domain!r}")
+    lo = _finite_number(domain[0], f"{where}.domain")
+    hi = _finite_number(domain[1], f"{where}.domain")
+    if not lo_ok <= lo < hi <= hi_ok:
+        raise ConfigError(f"{where}.domain", f"{[lo, hi]} must be increasing and inside {name}'s {[lo_ok, hi_ok]}")
+    half = 0.5 * (hi - lo)
+    center = _finite_number(var.get("center", 0.0), f"{where}.center")
+    scale = _finite_number(var.get("scale", 1.0), f"{where}.scale")
+    if not scaled:
+        return LimitVariable(name, unit, (lo, hi), center, scale)
+    if not (SCALE_FACTOR_RANGE[0] * half <= scale <= SCALE_FACTOR_RANGE[1] * half):
+        raise ConfigError(f"{where}.scale", f"{scale:g} is not comparable to the domain's half-width {half:g}")
+    if not lo - 2 * half <= center <= hi + 2 * half:
+        raise ConfigError(f"{where}.center", f"{center:g} lies far outside the domain {[lo, hi]}")
+    return LimitVariable(name, unit, (lo, hi), center, scale)
 
 
-def limits_from_dict(data: dict[str, Any], origin: str = "<dict>") -> AccelerationLimits:
-    """Validate a parsed coefficient file and build the evaluator. Raises ConfigError."""
+def _variables(data: dict[str, Any], origin: str) -> tuple[LimitVariable, ...]:
+    """The ``variables`` list: 1-3 distinct known variables, the speed among them."""
+    raw = data["variables"]
+    if not isinstance(raw, list) or not 1 <= len(raw) <= len(KNOWN_VARIABLES):
+        raise ConfigError(f"{origin}: variables", f"must be a list of 1 to {len(KNOWN_VARIABLES)} variables")
+    scaled = data.get("basis", "power") == "power"
+    variables = tuple(_variable_from_dict(var, i, origin, scaled) for i, var in enumerate(raw))
+    names = [v.name for v in variables]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"{origin}: variables", f"names must be distinct, got {names}")
+    if "v_mps" not in names:
+        raise ConfigError(f"{origin}: variables", "must include v_mps")
+    return variables
+
+
+def _degrees(data: dict[str, Any], origin: str, n_vars: int) -> tuple[int, ...]:
+    """The ``degrees`` list: one whole number 0..MAX_DEGREE per variable."""
+    raw = data["degrees"]
+    if not isinstance(raw, list) or len(raw) != n_vars:
+        raise ConfigError(f"{origin}: degrees", f"must list one degree per variable ({n_vars}), got {raw!r}")
+    for d in raw:
+        if isinstance(d, bool) or not isinstance(d, int) or not 0 <= d <= MAX_DEGREE:
+            raise ConfigError(f"{origin}: degrees", f"must be whole numbers 0..{MAX_DEGREE}, got {raw!r}")
+    return tuple(raw)
+
+
+def _coefficients(data: dict[str, Any], origin: str) -> NDArray[np.float64]:
+    """The ``coefficients``: a rectangular nested list of finite numbers."""
+    raw = data["coefficients"]
+
+    def numbers_only(x: Any) -> bool:
+        if isinstance(x, list):
+            return all(numbers_only(y) for y in x)
+        return isinstance(x, int | float) and not isinstance(x, bool)
+
+    if not isinstance(raw, list) or not numbers_only(raw):
+        raise ConfigError(f"{origin}: coefficients", "must be nested lists of numbers")
+    try:
+        coefficients = np.asarray(raw, dtype=np.float64)
+    except ValueError:
+        raise ConfigError(f"{origin}: coefficients", "must be rectangular (every row of one length)") from None
+    if not np.all(np.isfinite(coefficients)):
+        raise ConfigError(f"{origin}: coefficients", "contain NaN or infinity")
+    return coefficients
+
+
+def _check_plausible(limits: AccelerationLimits, origin: str) -> AccelerationLimits:
+    """a_max must be finite and inside :data:`PLAUSIBLE_A_MAX_MPS2` on a grid over the whole domain."""
+    axes = {name: np.zeros(1) for name in KNOWN_VARIABLES}
+    for var, n in zip(limits.variables, (81, 17, 9), strict=False):
+        axes[var.name] = np.linspace(*var.domain, n)
+    v, s, m = np.meshgrid(axes["v_mps"], axes["slope_deg"], axes["load_kg"], indexing="ij")
+    with np.errstate(all="ignore"):  # the numpy evaluators: no compilation when a file loads
+        if limits.spline is not None:
+            a = limits.spline.evaluate(limits.coefficients, *limits._clamped(v, s, m)[0])
+        else:
+            a = _horner_tensor(limits.coefficients, limits._scaled(v, s, m)[0])
+    lo, hi = PLAUSIBLE_A_MAX_MPS2
+    if not np.all(np.isfinite(a)):
+        raise ConfigError(f"{origin}: coefficients", "give a non-finite a_max inside the domain")
+    if a.min() < lo or a.max() > hi:
+        raise ConfigError(
+            f"{origin}: coefficients",
+            f"give a_max from {a.min():.3g} to {a.max():.3g} m/s² on the domain, outside the plausible {lo}..{hi}",
+        )
+    return limits
+
+
+def limits_from_dict(data: dict[str, Any], origin: str = "<dict>", *, check_plausible: bool = True
+                     ) -> AccelerationLimits:
+    """Validate a parsed coefficient file in full and build the evaluator. Raises ConfigError.
+
+    Checked: schema and version; category name; variables (known, distinct, with their units,
+    finite increasing domains inside plausible ranges, scales comparable to the domain); degrees;
+    coefficients (finite, rectangular, of the shape the degrees or the spline need); and, unless
+    ``check_plausible`` is off (for analyses that score a fit's physics themselves, such as Table 1's
+    model comparison), that a_max is finite and within :data:`PLAUSIBLE_A_MAX_MPS2` on the domain."""
+    if not check_plausible:
+        return _build_limits(data, origin)
+    return _check_plausible(_build_limits(data, origin), origin)
+
+
+def _build_limits(data: dict[str, Any], origin: str) -> AccelerationLimits:
+    """The evaluator of a structurally valid coefficient file (see :func:`limits_from_dict`)."""
     _check_header(data, origin)
-    variables = [_variable_from_dict(var, i, origin) for i, var in enumerate(data["variables"])]
-    degrees = tuple(int(d) for d in data["degrees"])
-    coefficients = np.asarray(data["coefficients"], dtype=np.float64)
+    variables = _variables(data, origin)
+    degrees = _degrees(data, origin, len(variables))
+    coefficients = _coefficients(data, origin)
     if data.get("basis") == "gear_spline":
-        return _gear_spline_from_dict(data, origin, tuple(variables), degrees, coefficients)
+        return _gear_spline_from_dict(data, origin, variables, degrees, coefficients)
     expected = tuple(d + 1 for d in degrees)
-    if len(degrees) != len(variables) or coefficients.shape != expected:
+    if coefficients.shape != expected:
         raise ConfigError(
             f"{origin}: coefficients", f"shape {coefficients.shape} does not match degrees {list(degrees)}"
         )
-    if not np.all(np.isfinite(coefficients)):
-        raise ConfigError(f"{origin}: coefficients", "contain NaN or infinity")
     meta = {k: v for k, v in data.items() if k not in ("variables", "degrees", "coefficients")}
-    return AccelerationLimits(str(data["category"]), tuple(variables), degrees, coefficients, meta)
+    return AccelerationLimits(str(data["category"]), variables, degrees, coefficients, meta)
+
+
+def _spline_block(data: dict[str, Any], origin: str, v_domain: tuple[float, float]) -> GearSplineBasis:
+    """The ``spline`` block: finite non-decreasing knots around the speed domain, degree 1..5, m0 > 0."""
+    spec = data.get("spline")
+    if not isinstance(spec, dict) or not isinstance(spec.get("knots"), list):
+        raise ConfigError(f"{origin}: spline", "missing (knots, degree, m0_kg)")
+    knots = tuple(_finite_number(k, f"{origin}: spline.knots") for k in spec["knots"])
+    degree = spec.get("degree", 3)
+    if isinstance(degree, bool) or not isinstance(degree, int) or not 1 <= degree <= 5:
+        raise ConfigError(f"{origin}: spline.degree", f"must be a whole number 1..5, got {degree!r}")
+    n_basis = len(knots) - degree - 1
+    if n_basis < 1 or any(b < a for a, b in zip(knots[:-1], knots[1:], strict=True)):
+        raise ConfigError(f"{origin}: spline.knots", "must be non-decreasing with more than degree + 1 entries")
+    width = v_domain[1] - v_domain[0]
+    if knots[0] < v_domain[0] - width or knots[-1] > v_domain[1] + width:
+        raise ConfigError(f"{origin}: spline.knots", f"lie far outside the speed domain {list(v_domain)}")
+    m0 = spec.get("m0_kg")
+    m0_kg = None if m0 is None else _finite_number(m0, f"{origin}: spline.m0_kg")
+    if m0_kg is not None and not 0 < m0_kg <= VARIABLE_RULES["load_kg"][2]:
+        raise ConfigError(f"{origin}: spline.m0_kg", f"must be in (0, {VARIABLE_RULES['load_kg'][2]:g}] kg")
+    return GearSplineBasis(knots, degree, m0_kg)
 
 
 def _gear_spline_from_dict(
@@ -448,30 +605,19 @@ def _gear_spline_from_dict(
     names = tuple(v.name for v in variables)
     if names not in (("v_mps",), ("v_mps", "slope_deg"), ("v_mps", "slope_deg", "load_kg")):
         raise ConfigError(f"{origin}: variables", f"gear_spline needs (v_mps[, slope_deg[, load_kg]]), got {names}")
-    spec = data.get("spline")
-    if not isinstance(spec, dict) or "knots" not in spec:
-        raise ConfigError(f"{origin}: spline", "missing (knots, degree, m0_kg)")
-    knots = tuple(float(k) for k in spec["knots"])
-    k = int(spec.get("degree", 3))
-    m0 = spec.get("m0_kg")
-    m0_kg = None if m0 is None else float(m0)
-    n_terms = len(names) if (len(names) < 3 or m0_kg is not None) else 2
-    n_basis = len(knots) - k - 1
-    if n_basis < 1 or any(b < a for a, b in zip(knots[:-1], knots[1:], strict=True)):
-        raise ConfigError(f"{origin}: spline.knots", "must be non-decreasing with more than degree + 1 entries")
+    basis = _spline_block(data, origin, variables[0].domain)
+    n_terms = len(names) if (len(names) < 3 or basis.m0_kg is not None) else 2
+    n_basis = len(basis.knots) - basis.degree - 1
     if coefficients.shape != (n_terms, n_basis):
         raise ConfigError(f"{origin}: coefficients", f"shape {coefficients.shape}, expected {(n_terms, n_basis)}")
-    if not np.all(np.isfinite(coefficients)) or (m0_kg is not None and not m0_kg > 0):
-        raise ConfigError(f"{origin}: coefficients", "contain NaN or infinity, or m0_kg is not positive")
     meta = {k2: v for k2, v in data.items() if k2 not in ("variables", "degrees", "coefficients")}
-    return AccelerationLimits(str(data["category"]), variables, degrees, coefficients, meta,
-                              GearSplineBasis(knots, k, m0_kg))
+    return AccelerationLimits(str(data["category"]), variables, degrees, coefficients, meta, basis)
 
 
 def load_limits(category_or_path: str | Path) -> AccelerationLimits:
     """Load a fitted limit by category name (``"V1"``, ``"V2"``, ``"V3"``, ``"V3-loaded"``, ...)
-    from the packaged coefficient files, or from a JSON file path."""
-    text: str
+    from the packaged coefficient files, or from a JSON file path. Every file is validated in full
+    (:func:`limits_from_dict`). Raises ConfigError."""
     key = str(category_or_path)
     if key in PACKAGED_FILES:
         origin = f"packaged limits {key}"
@@ -482,13 +628,9 @@ def load_limits(category_or_path: str | Path) -> AccelerationLimits:
     else:
         path = Path(key)
         origin = str(path)
-        if not path.is_file():
+        if not path.exists():
             raise ConfigError(
                 "category", f"{key!r} is neither a known category {sorted(PACKAGED_FILES)} nor a file"
             )
-        text = path.read_text()
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise ConfigError(origin, f"unreadable JSON ({err.msg} at line {err.lineno})") from None
-    return limits_from_dict(data, origin)
+        text = read_text(path, origin)
+    return limits_from_dict(parse_json(text, origin), origin)

@@ -251,13 +251,13 @@ def compare_models(
     variables = ("v_mps", "slope_deg", "load_kg")[: len(degrees)]
     pf = fit.fit_power(cols, cols["a_mps2"], degrees, variables, groups=cols["run_id"], weighting=weighting)
     provenance = FileProvenance(label, d.vehicle, d.model_version, d.source_sha256)
-    lim = limits_from_dict(pf.to_limits_dict(provenance))
+    lim = limits_from_dict(pf.to_limits_dict(provenance), check_plausible=False)  # scored by physical_sanity
 
     def power_predict(x: Any) -> np.ndarray:
         return lim.a_max(x["v_mps"], x.get("slope_deg", 0.0), x.get("load_kg", 0.0))
 
     gs = fit_models.fit_gear_spline(cols, cols["a_mps2"], use_load=use_load)
-    gs_lim = limits_from_dict(gs.to_limits_dict(provenance))
+    gs_lim = limits_from_dict(gs.to_limits_dict(provenance), check_plausible=False)
 
     def spline_predict(x: Any) -> np.ndarray:
         return gs_lim.a_max(x["v_mps"], x.get("slope_deg", 0.0), x.get("load_kg", 0.0))

@@ -149,11 +149,16 @@ def test_commands_sweep_export_fit_table1_on_a_fake_database(tmp_path, small_gri
     assert "5pct_attainable_at_6_1" in table1["targets"]["V1"]
     # the Eq. 4 objective reaches the file, and its E is the table's minimum
     out_e = tmp_path / "limits_eq4.json"
-    assert main(["fit", "--db", db, "--vehicle", "V1", "--degrees", "6,1,1", "--weighting", "eq4",
+    # (degree 4: at degree 6 the Eq. 4 optimum on these 10 fake runs leaves the plausible a_max range
+    # in the domain corners the runs never reach, and the file is refused)
+    assert main(["fit", "--db", db, "--vehicle", "V1", "--degrees", "4,1,1", "--weighting", "eq4",
                  "--out", str(out_e)]) == 0
     doc_e = json.loads(out_e.read_text())
-    six = [r for r in table1["rows"] if (r["n1"], r["n2"]) == (6, 1)][0]["V1"]
-    assert doc_e["weighting"] == "eq4" and doc_e["errors"]["E_pct"] == pytest.approx(six["E_min_pct"])
+    four = [r for r in table1["rows"] if (r["n1"], r["n2"]) == (4, 1)][0]["V1"]
+    assert doc_e["weighting"] == "eq4" and doc_e["errors"]["E_pct"] == pytest.approx(four["E_min_pct"])
+    assert main(["fit", "--db", db, "--vehicle", "V1", "--degrees", "6,1,1", "--weighting", "eq4",
+                 "--out", str(tmp_path / "refused.json")]) == 2
+    assert "outside the plausible" in capsys.readouterr().err and not (tmp_path / "refused.json").exists()
     capsys.readouterr()
     assert main(["table1", "--db", db, "--no-bounds"]) == 0
     assert "min " not in capsys.readouterr().out
@@ -163,10 +168,11 @@ def test_commands_sweep_export_fit_table1_on_a_fake_database(tmp_path, small_gri
     assert main(["table1", "--db", db, "--plot", str(png), "--no-bounds"]) == 2
     assert "--plot" in capsys.readouterr().err
     # the weighting reaches the file, the table and the comparison
-    out_u = tmp_path / "limits_uniform.json"
-    assert main(["fit", "--db", db, "--vehicle", "V1", "--degrees", "4,1,1", "--weighting", "uniform",
-                 "--out", str(out_u)]) == 0
-    doc_u, doc_r = json.loads(out_u.read_text()), json.loads(out.read_text())
+    out_u, out_r = tmp_path / "limits_uniform.json", tmp_path / "limits_relative.json"
+    for weighting, path in (("uniform", out_u), ("relative", out_r)):  # degree 3: plausible on these 10 runs
+        assert main(["fit", "--db", db, "--vehicle", "V1", "--degrees", "3,1,1", "--weighting", weighting,
+                     "--out", str(path)]) == 0
+    doc_u, doc_r = json.loads(out_u.read_text()), json.loads(out_r.read_text())
     assert doc_u["weighting"] == "uniform" and doc_r["weighting"] == "relative"
     assert doc_u["coefficients"] != doc_r["coefficients"]
     capsys.readouterr()
