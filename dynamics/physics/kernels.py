@@ -9,6 +9,7 @@ compares the two honestly.
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import os
 import types
@@ -22,17 +23,49 @@ import numba
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 
 
-def kernel_source_hash(root: Path = PACKAGE_ROOT) -> str:
-    """Hash of every module below ``root`` (sub-packages included) that defines kernels, with its path.
+def _module_imports(path: Path, root: Path) -> set[Path]:
+    """Files below ``root`` that the module at ``path`` imports (absolute ``dynamics...`` and relative)."""
+    package = path.parent.relative_to(root.parent).parts  # e.g. ("dynamics", "physics")
+    found: set[Path] = set()
+    for node in ast.walk(ast.parse(path.read_bytes())):
+        names: list[tuple[str, ...]] = []
+        if isinstance(node, ast.Import):
+            names = [tuple(alias.name.split(".")) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = tuple((node.module or "").split(".")) if node.module else ()
+            if node.level:
+                base = package[: len(package) - node.level + 1] + base
+            names = [base] + [base + (alias.name,) for alias in node.names]
+        for parts in names:
+            if parts[:1] != (root.name,):
+                continue
+            target = root.parent.joinpath(*parts)
+            for candidate in (target.with_suffix(".py"), target / "__init__.py"):
+                if candidate.is_file():
+                    found.add(candidate)
+    return found
 
-    numba's on-disk cache does not notice when a kernel that another kernel calls changes in a
-    different file, so the cache lives in a folder keyed by the source of every such module."""
+
+def kernel_source_hash(root: Path = PACKAGE_ROOT) -> str:
+    """Hash of every module below ``root`` that defines kernels, and of every module they import,
+    directly or through others (the constants a kernel reads are compiled into it), with their paths.
+
+    numba's on-disk cache does not notice when a kernel that another kernel calls, or a constant it
+    reads, changes in a different file, so the cache lives in a folder keyed by all of that source.
+    (The self-contained ``numba.njit`` evaluators of :mod:`dynamics.limits` read nothing from other
+    files; numba's own per-file cache check covers them.)"""
+    todo = [p for p in root.rglob("*.py") if b"@kernel" in p.read_bytes() or b" = kernel(" in p.read_bytes()]
+    seen: set[Path] = set()
+    while todo:
+        path = todo.pop()
+        if path in seen:
+            continue
+        seen.add(path)
+        todo.extend(_module_imports(path, root) - seen)
     digest = hashlib.sha256()
-    for path in sorted(root.rglob("*.py")):
-        text = path.read_bytes()
-        if b"@kernel" in text or path.name in ("kernels.py", "layout.py"):
-            digest.update(path.relative_to(root).as_posix().encode())
-            digest.update(text)
+    for path in sorted(seen):
+        digest.update(path.relative_to(root).as_posix().encode())
+        digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 
 

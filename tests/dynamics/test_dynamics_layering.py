@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import ast
 import subprocess
 import sys
 from pathlib import Path
@@ -27,37 +26,23 @@ def test_importing_dynamics_and_every_submodule_loads_no_rl_library() -> None:
     assert out.stdout.strip() == "[]", out.stdout
 
 
-def _imports(path: Path) -> set[str]:
-    """Modules of this package that ``path`` imports, at module level or inside functions."""
-    tree = ast.parse(path.read_text())
-    found: set[str] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("dynamics"):
-            found.add(node.module)
-            found.update(f"{node.module}.{alias.name}" for alias in node.names)
-        elif isinstance(node, ast.Import):
-            found.update(alias.name for alias in node.names if alias.name.startswith("dynamics"))
-    return found
+def test_no_module_of_dynamics_imports_an_rl_library_anywhere(import_graph) -> None:
+    """Static: every import statement, inside functions too, relative ones resolved."""
+    assert import_graph.forbidden(PACKAGE, FORBIDDEN) == []
 
 
-def test_dynamics_has_no_import_cycles() -> None:
-    names = {".".join(p.relative_to(PACKAGE.parent).with_suffix("").parts): p for p in PACKAGE.rglob("*.py")}
-    names = {name.removesuffix(".__init__"): p for name, p in names.items()}
-    graph = {name: {m for m in _imports(path) if m in names and m != name} for name, path in names.items()}
-    state: dict[str, int] = {}
-    stack: list[str] = []
+def test_dynamics_has_no_import_cycles(import_graph) -> None:
+    assert import_graph.find_cycle(import_graph.graph(PACKAGE)) is None
 
-    def visit(node: str) -> None:
-        state[node] = 1
-        stack.append(node)
-        for nxt in sorted(graph[node]):
-            if state.get(nxt) == 1:
-                raise AssertionError("import cycle: " + " -> ".join(stack[stack.index(nxt):] + [nxt]))
-            if nxt not in state:
-                visit(nxt)
-        stack.pop()
-        state[node] = 2
 
-    for name in sorted(graph):
-        if name not in state:
-            visit(name)
+def test_the_cycle_check_sees_relative_and_function_level_imports(import_graph, tmp_path: Path) -> None:
+    pkg = tmp_path / "dynamics"
+    (pkg / "fit").mkdir(parents=True)
+    for name in ("__init__.py", "fit/__init__.py"):
+        (pkg / name).write_text("")
+    (pkg / "fit" / "eq4.py").write_text("def f():\n    from . import table1\n")
+    (pkg / "fit" / "table1.py").write_text("from dynamics.fit import eq4\n")
+    (pkg / "vehicle.py").write_text("def g():\n    import torch\n")
+    assert import_graph.find_cycle(import_graph.graph(pkg)) == ["dynamics.fit.eq4", "dynamics.fit.table1",
+                                                                "dynamics.fit.eq4"]
+    assert import_graph.forbidden(pkg, FORBIDDEN) == [("dynamics.vehicle", "torch")]

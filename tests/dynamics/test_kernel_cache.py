@@ -1,4 +1,4 @@
-"""The numba cache key covers the kernel sources of every sub-package."""
+"""The numba cache key covers the kernel sources of every sub-package and what they import."""
 
 from __future__ import annotations
 
@@ -41,7 +41,19 @@ def test_a_new_kernel_module_deeper_in_the_tree_changes_the_key(tmp_path: Path) 
     assert kernels.kernel_source_hash(root) != before
 
 
-def test_a_change_outside_the_kernels_keeps_the_key(tmp_path: Path) -> None:
+def test_a_constant_a_kernel_reads_from_a_plain_module_changes_the_key(tmp_path: Path) -> None:
+    """numba compiles module constants into the kernel: the module they live in is part of the key,
+    whether imported absolutely or relatively."""
+    root = _copy(tmp_path)
+    (root / "physics" / "tyre_constants.py").write_text("PEAK_SCALE = 1.0\n")
+    tyre = root / "physics" / "tyre.py"
+    tyre.write_text("from .tyre_constants import PEAK_SCALE  # noqa: F401\n" + tyre.read_text())
+    before = kernels.kernel_source_hash(root)
+    (root / "physics" / "tyre_constants.py").write_text("PEAK_SCALE = 0.3\n")
+    assert kernels.kernel_source_hash(root) != before
+
+
+def test_a_change_outside_the_kernels_and_their_imports_keeps_the_key(tmp_path: Path) -> None:
     root = _copy(tmp_path)
     before = kernels.kernel_source_hash(root)
     eq3 = root / "fit" / "eq3.py"

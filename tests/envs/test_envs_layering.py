@@ -6,6 +6,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import envs
 
@@ -14,6 +15,8 @@ FORBIDDEN = ("stable_baselines3", "torch")
 #: run in a fresh interpreter: which forbidden modules are loaded after each stage
 _PROBE = """
 import json, sys
+from pathlib import Path
+
 import envs
 loaded = {"import envs": sorted(m for m in %(forbidden)r if m in sys.modules)}
 import gymnasium as gym
@@ -34,3 +37,12 @@ def test_envs_and_every_env_id_load_neither_sb3_nor_torch():
     loaded = json.loads(out.stdout.strip().splitlines()[-1])
     assert set(loaded) == {"import envs", *envs.ENV_IDS}
     assert loaded == {step: [] for step in loaded}
+
+
+def test_no_module_of_envs_imports_sb3_or_torch_anywhere(import_graph):
+    """Static: every import statement of envs/, inside functions too (rendering, audits, ...)."""
+    assert import_graph.forbidden(Path(envs.__file__).parent, FORBIDDEN) == []
+
+
+def test_envs_has_no_import_cycles(import_graph):
+    assert import_graph.find_cycle(import_graph.graph(Path(envs.__file__).parent)) is None
