@@ -120,6 +120,8 @@ class AccelerationLimits:
     meta: dict[str, Any]
     #: set for ``basis == "gear_spline"`` files (the beyond-the-paper model, see dynamics.fit.gear_spline)
     spline: GearSplineBasis | None = None
+    #: set for ``basis == "table"`` files (the tabulated envelope, see dynamics.fit.envelope_table)
+    table: TableBasis | None = None
 
     def _scaled(self, v_mps: ArrayLike, slope_deg: ArrayLike, load_kg: ArrayLike) -> tuple[
         list[NDArray[np.float64]], NDArray[np.bool_]
@@ -148,9 +150,15 @@ class AccelerationLimits:
         return out, clamped
 
     def a_max_flagged(
-        self, v_mps: ArrayLike, slope_deg: ArrayLike = 0.0, load_kg: ArrayLike = 0.0
+        self, v_mps: ArrayLike, slope_deg: ArrayLike = 0.0, load_kg: ArrayLike = 0.0, surface_mu: ArrayLike = 1.0
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """Maximal acceleration [m/s²] and a mask of queries that were clamped to the domain."""
+        """Maximal acceleration [m/s²] and a mask of queries that were clamped to the domain.
+
+        ``surface_mu`` (peak friction coefficient) is an input of the ``table`` basis only; the
+        polynomial and spline fits are of dry-asphalt runs and ignore it."""
+        if self.table is not None:
+            (v, s, m), clamped = self._clamped(v_mps, slope_deg, load_kg)
+            return self.table.evaluate(self.coefficients, v, s, m, surface_mu), clamped
         if self.spline is not None:
             fast_spline = _fast_spline_eval(self, v_mps, slope_deg, load_kg)
             if fast_spline is not None:
@@ -163,10 +171,12 @@ class AccelerationLimits:
         scaled, clamped = self._scaled(v_mps, slope_deg, load_kg)
         return _horner_tensor(self.coefficients, scaled), clamped
 
-    def a_max(self, v_mps: ArrayLike, slope_deg: ArrayLike = 0.0, load_kg: ArrayLike = 0.0) -> NDArray[np.float64]:
-        """Maximal acceleration [m/s²] at speed ``v_mps``, road slope ``slope_deg`` (positive uphill)
-        and additional load ``load_kg``. Arrays broadcast; arrays in, arrays out."""
-        return self.a_max_flagged(v_mps, slope_deg, load_kg)[0]
+    def a_max(self, v_mps: ArrayLike, slope_deg: ArrayLike = 0.0, load_kg: ArrayLike = 0.0,
+              surface_mu: ArrayLike = 1.0) -> NDArray[np.float64]:
+        """Maximal acceleration [m/s²] at speed ``v_mps``, road slope ``slope_deg`` (positive uphill),
+        additional load ``load_kg`` and (``table`` basis) surface friction ``surface_mu``. Arrays
+        broadcast; arrays in, arrays out."""
+        return self.a_max_flagged(v_mps, slope_deg, load_kg, surface_mu)[0]
 
     def domain(self, name: str) -> tuple[float, float]:
         """Fitted domain of variable ``name``; (-inf, inf) if the fit has no such axis."""
@@ -174,6 +184,51 @@ class AccelerationLimits:
             if var.name == name:
                 return var.domain
         return (-np.inf, np.inf)
+
+
+def _axis_weights(x: NDArray[np.float64], grid: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """Index of the cell of ``grid`` (increasing) holding each clamped ``x``, and the weight of its upper node."""
+    x = np.clip(x, grid[0], grid[-1])
+    i = np.clip(np.searchsorted(grid, x, side="right") - 1, 0, max(grid.size - 2, 0))
+    if grid.size == 1:
+        return i.astype(np.int64), np.zeros_like(x)
+    w = (x - grid[i]) / (grid[i + 1] - grid[i])
+    return i.astype(np.int64), w
+
+
+@dataclass(frozen=True)
+class TableBasis:
+    """The ``table`` basis: a on a grid v × slope × load × μ, multilinear between the nodes, the load
+    axis linear in 1 / (m_0 + m_d) (``mass_kg`` = m_0), μ clamped to the tabulated presets' range."""
+
+    v_mps: tuple[float, ...]
+    slope_deg: tuple[float, ...]
+    load_kg: tuple[float, ...]
+    surface_mu: tuple[float, ...]
+    mass_kg: float
+
+    def evaluate(self, values: NDArray[np.float64], v_mps: NDArray[np.float64], slope_deg: NDArray[np.float64],
+                 load_kg: NDArray[np.float64], surface_mu: ArrayLike = 1.0) -> NDArray[np.float64]:
+        """a [m/s²] at already-clamped speed, slope and load, and friction ``surface_mu``."""
+        v, s, m, mu = np.broadcast_arrays(v_mps, slope_deg, load_kg, np.asarray(surface_mu, dtype=np.float64))
+        inv_grid = 1.0 / (self.mass_kg + np.asarray(self.load_kg))  # decreasing with the load
+        iv, wv = _axis_weights(v, np.asarray(self.v_mps))
+        i_s, ws = _axis_weights(s, np.asarray(self.slope_deg))
+        il_rev, wl_rev = _axis_weights(1.0 / (self.mass_kg + m), inv_grid[::-1])
+        n_load = inv_grid.size
+        il = n_load - 1 - il_rev - (1 if n_load > 1 else 0)  # lower node in load order
+        wl = 1.0 - wl_rev if n_load > 1 else np.zeros_like(wl_rev)
+        imu, wmu = _axis_weights(mu, np.asarray(self.surface_mu))
+        out = np.zeros(v.shape)
+        for dv, dvw in ((0, 1 - wv), (1, wv)):
+            for ds, dsw in ((0, 1 - ws), (1, ws)):
+                for dl, dlw in ((0, 1 - wl), (1, wl)):
+                    for dm, dmw in ((0, 1 - wmu), (1, wmu)):
+                        w = dvw * dsw * dlw * dmw
+                        idx = (np.minimum(iv + dv, values.shape[0] - 1), np.minimum(i_s + ds, values.shape[1] - 1),
+                               np.minimum(il + dl, values.shape[2] - 1), np.minimum(imu + dm, values.shape[3] - 1))
+                        out += w * values[idx]
+        return out
 
 
 @dataclass(frozen=True)
@@ -221,7 +276,7 @@ def _horner_tensor(coefficients: NDArray[np.float64], scaled: list[NDArray[np.fl
 FAST_EVAL_MIN_SIZE = 256
 
 
-def _compiled_kernel() -> Any:  # noqa: C901 - numba kernel: it builds the blocked Horner kernel below
+def _compiled_kernel() -> Any:  # noqa: C901 - factory of a numba kernel: ruff counts the nested kernel's loops
     """The numba kernel, compiled (and cached on disk) on first use; None without numba."""
     global _KERNEL
     if _KERNEL is None:
@@ -440,7 +495,7 @@ def _check_header(data: Any, origin: str) -> None:
         raise ConfigError(f"{origin}: category", f"must be a name of letters, digits, - and _, got {category!r}")
     if not isinstance(data["model_version"], str):
         raise ConfigError(f"{origin}: model_version", "must be a string")
-    if data.get("basis", "power") not in ("power", "gear_spline"):
+    if data.get("basis", "power") not in ("power", "gear_spline", "table"):
         raise ConfigError(f"{origin}: basis", f"unknown basis {data.get('basis')!r}")
 
 
@@ -481,7 +536,7 @@ def _variables(data: dict[str, Any], origin: str) -> tuple[LimitVariable, ...]:
     raw = data["variables"]
     if not isinstance(raw, list) or not 1 <= len(raw) <= len(KNOWN_VARIABLES):
         raise ConfigError(f"{origin}: variables", f"must be a list of 1 to {len(KNOWN_VARIABLES)} variables")
-    scaled = data.get("basis", "power") == "power"
+    scaled = data.get("basis", "power") == "power"  # the other bases evaluate unscaled inputs
     variables = tuple(_variable_from_dict(var, i, origin, scaled) for i, var in enumerate(raw))
     names = [v.name for v in variables]
     if len(set(names)) != len(names):
@@ -529,7 +584,9 @@ def _check_plausible(limits: AccelerationLimits, origin: str) -> AccelerationLim
         axes[var.name] = np.linspace(*var.domain, n)
     v, s, m = np.meshgrid(axes["v_mps"], axes["slope_deg"], axes["load_kg"], indexing="ij")
     with np.errstate(all="ignore"):  # the numpy evaluators: no compilation when a file loads
-        if limits.spline is not None:
+        if limits.table is not None:
+            a = limits.coefficients  # the table's nodes are its values; between them it interpolates
+        elif limits.spline is not None:
             a = limits.spline.evaluate(limits.coefficients, *limits._clamped(v, s, m)[0])
         else:
             a = _horner_tensor(limits.coefficients, limits._scaled(v, s, m)[0])
@@ -566,6 +623,8 @@ def _build_limits(data: dict[str, Any], origin: str) -> AccelerationLimits:
     coefficients = _coefficients(data, origin)
     if data.get("basis") == "gear_spline":
         return _gear_spline_from_dict(data, origin, variables, degrees, coefficients)
+    if data.get("basis") == "table":
+        return _table_from_dict(data, origin, variables, degrees, coefficients)
     expected = tuple(d + 1 for d in degrees)
     if coefficients.shape != expected:
         raise ConfigError(
@@ -573,6 +632,47 @@ def _build_limits(data: dict[str, Any], origin: str) -> AccelerationLimits:
         )
     meta = {k: v for k, v in data.items() if k not in ("variables", "degrees", "coefficients")}
     return AccelerationLimits(str(data["category"]), variables, degrees, coefficients, meta)
+
+
+def _increasing_axis(values: Any, field: str, lo: float, hi: float) -> tuple[float, ...]:
+    """A table axis: a list of finite, strictly increasing numbers inside [lo, hi]."""
+    if not isinstance(values, list) or not values:
+        raise ConfigError(field, "must be a non-empty list of numbers")
+    axis = tuple(_finite_number(x, field) for x in values)
+    if any(b <= a for a, b in zip(axis[:-1], axis[1:], strict=True)) or axis[0] < lo or axis[-1] > hi:
+        raise ConfigError(field, f"must increase strictly inside [{lo:g}, {hi:g}]")
+    return axis
+
+
+def _table_from_dict(
+    data: dict[str, Any], origin: str, variables: tuple[LimitVariable, ...], degrees: tuple[int, ...],
+    values: NDArray[np.float64],
+) -> AccelerationLimits:
+    """Validate a ``table`` file: variables (v_mps, slope_deg, load_kg) whose domains are the axes'
+    ends, increasing axes, μ inside the physical range, a positive vehicle mass, values of the grid's shape."""
+    names = tuple(v.name for v in variables)
+    if names != KNOWN_VARIABLES:
+        raise ConfigError(f"{origin}: variables", f"a table needs {KNOWN_VARIABLES}, got {names}")
+    spec = data.get("table")
+    if not isinstance(spec, dict):
+        raise ConfigError(f"{origin}: table", "missing (v_mps, slope_deg, load_kg, surface_mu, mass_kg)")
+    axes = []
+    for var in variables:
+        _, lo, hi = VARIABLE_RULES[var.name]
+        axis = _increasing_axis(spec.get(var.name), f"{origin}: table.{var.name}", lo, hi)
+        if (axis[0], axis[-1]) != var.domain:
+            raise ConfigError(f"{origin}: table.{var.name}", f"must span the variable's domain {list(var.domain)}")
+        axes.append(axis)
+    mus = _increasing_axis(spec.get("surface_mu"), f"{origin}: table.surface_mu", 0.01, 2.0)
+    mass = _finite_number(spec.get("mass_kg"), f"{origin}: table.mass_kg")
+    if not 100.0 <= mass <= VARIABLE_RULES["load_kg"][2]:
+        raise ConfigError(f"{origin}: table.mass_kg", f"{mass:g} kg is not a road vehicle's mass")
+    shape = (*(len(a) for a in axes), len(mus))
+    if values.shape != shape:
+        raise ConfigError(f"{origin}: coefficients", f"shape {values.shape}, expected the table's {shape}")
+    meta = {k: v for k, v in data.items() if k not in ("variables", "degrees", "coefficients")}
+    basis = TableBasis(axes[0], axes[1], axes[2], mus, mass)
+    return AccelerationLimits(str(data["category"]), variables, degrees, values, meta, table=basis)
 
 
 def _spline_block(data: dict[str, Any], origin: str, v_domain: tuple[float, float]) -> GearSplineBasis:

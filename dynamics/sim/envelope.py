@@ -1,0 +1,90 @@
+"""The full-throttle acceleration envelope a(v) of one speed-up run, from standstill to its top speed.
+
+This is the one rule for "what the vehicle can do at speed v" under the conditions of a run. It
+builds the tabulated limits model (:mod:`dynamics.fit.envelope_table`) and it is the truth of the
+end-to-end audit of the environments' limits (:mod:`envs.audit`).
+
+* Steps during a gear shift and the ``settle_s`` after it, and the clutch (or converter)
+  engagement in the first ``engage_s`` of the launch, are transients of the shift or launch
+  control, not capability; they are skipped, as the database's sampling rule skips shifts.
+* At a speed v the envelope is ``a`` at the first upward crossing of v by two consecutive valid
+  steps, linearly interpolated. Below the speed of the first valid step it is ``a`` of that step:
+  the launch, sampled from v = 0, not clamped. A speed crossed only during a shift or its settling
+  takes ``a`` of the first valid step after it (the new gear), never the old gear's higher value.
+* A speed the run never reaches is **past top speed** (or past the crawl speed on an upgrade):
+  full throttle cannot accelerate there, so the envelope is 0 and the point is flagged. A run that
+  ended on its time limit leaves the speeds above its last speed unknown (NaN).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+#: skipped after the end of every shift [s] (the cars' database sampling rule uses 0.2 s, V3's 0.3 s)
+SETTLE_S = 0.3
+#: skipped at the start of the launch [s]: the clutch engages in 0.3 s (dynamics.vehicle.defaults)
+ENGAGE_S = 0.4
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """a [m/s²] at the speeds ``v_mps`` [m/s]; ``past_top`` flags speeds the run never reached
+    (a = 0 there), ``unknown`` those above a run that ended on its time limit (a = NaN)."""
+
+    v_mps: NDArray[np.float64]
+    a_mps2: NDArray[np.float64]
+    past_top: NDArray[np.bool_]
+    unknown: NDArray[np.bool_]
+
+
+def _valid_steps(series: Mapping[str, Any], settle_s: float, engage_s: float) -> NDArray[np.bool_]:
+    """Steps outside shifts, their settling time and the launch engagement."""
+    t = np.asarray(series["t_s"], dtype=np.float64)
+    shift = np.asarray(series["shift_in_progress"], dtype=bool)
+    ends = np.flatnonzero(shift[:-1] & ~shift[1:]) + 1
+    last_end = np.searchsorted(ends, np.arange(t.size), side="right") - 1
+    since = np.full(t.size, np.inf)
+    has = last_end >= 0
+    since[has] = t[has] - t[ends[last_end[has]]]
+    return ~shift & (since >= settle_s) & (t >= engage_s)
+
+
+def envelope(series: Mapping[str, Any], v_mps: ArrayLike, stop_reason: str, *,
+             settle_s: float = SETTLE_S, engage_s: float = ENGAGE_S) -> Envelope:
+    """The envelope of one run at the speeds ``v_mps`` [m/s] (rules: module docstring).
+
+    ``series`` needs ``t_s``, ``v_mps``, ``a_mps2`` and ``shift_in_progress``; ``stop_reason`` is the
+    run's ``summary["stop_reason"]``."""
+    v_query = np.atleast_1d(np.asarray(v_mps, dtype=np.float64))
+    v = np.asarray(series["v_mps"], dtype=np.float64)
+    a = np.asarray(series["a_mps2"], dtype=np.float64)
+    valid = _valid_steps(series, settle_s, engage_s)
+    out = np.full(v_query.shape, np.nan)
+    beyond = v_query > float(v.max())
+    unknown = beyond & (stop_reason == "time_limit")
+    past_top = beyond & ~unknown
+    out[past_top] = 0.0
+    idx = np.flatnonzero(valid)
+    if idx.size == 0:
+        return Envelope(v_query, out, past_top, unknown | ~beyond)
+    pairs = idx[:-1][np.diff(idx) == 1]
+    rising = pairs[v[pairs + 1] > v[pairs]]
+    for j in np.flatnonzero(~beyond):
+        vq = v_query[j]
+        if vq <= v[idx[0]]:
+            out[j] = a[idx[0]]
+            continue
+        hit = rising[(v[rising] < vq) & (v[rising + 1] >= vq)]
+        if hit.size:
+            i = int(hit[0])
+            w = (vq - v[i]) / (v[i + 1] - v[i])
+            out[j] = a[i] + w * (a[i + 1] - a[i])
+        else:  # crossed only during a shift or its settling: the first valid step above, after the shift
+            above = idx[v[idx] >= vq]
+            out[j] = a[above[0]] if above.size else a[idx[v[idx] < vq][-1]]
+    return Envelope(v_query, out, past_top, unknown)

@@ -1,0 +1,106 @@
+"""The envelope of a run (the truth of the limits audit) and the tabulated envelope model built from it."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import dynamics
+from dynamics.errors import ConfigError
+from dynamics.fit.envelope_table import _past_top, build_table
+from dynamics.limits import FileProvenance, TableBasis, limits_from_dict
+from dynamics.sim.envelope import ENGAGE_S, SETTLE_S, envelope
+
+
+def _series(t, v, a, shift=None):
+    return {"t_s": np.asarray(t, float), "v_mps": np.asarray(v, float), "a_mps2": np.asarray(a, float),
+            "shift_in_progress": np.zeros(len(t), bool) if shift is None else np.asarray(shift, bool)}
+
+
+def test_envelope_skips_the_engagement_and_shifts_and_zeroes_past_top_speed():
+    t = np.arange(0.0, 10.0, 0.1)
+    a = np.where(t < 5.0, 2.0, 1.0)
+    shift = (t >= 4.9) & (t < 5.2)  # a shift with a dip that the envelope must not report
+    a = np.where(shift, 0.1, a)
+    v = np.concatenate([[0.0], np.cumsum(a[:-1] * 0.1)])
+    after_settle = v[t >= 5.2 + SETTLE_S + 0.05][0] + 0.01
+    during_shift = 0.5 * (v[49] + v[50])
+    env = envelope(_series(t, v, a, shift), [0.0, 0.2, 5.0, after_settle, during_shift, 50.0], "top_speed")
+    assert env.a_mps2[0] == a[np.argmax(t >= ENGAGE_S)] == 2.0  # the launch, from v = 0
+    assert env.a_mps2[1] == 2.0 and env.a_mps2[2] == 2.0
+    assert env.a_mps2[3] == pytest.approx(1.0)
+    assert env.a_mps2[4] == pytest.approx(1.0)  # the new gear's value, not the dip and not the old gear's
+    assert env.past_top.tolist() == [False] * 5 + [True] and env.a_mps2[5] == 0.0
+    timed_out = envelope(_series(t, v, a, shift), [50.0], "time_limit")
+    assert timed_out.unknown[0] and np.isnan(timed_out.a_mps2[0])
+
+
+def test_past_top_continuation_falls_and_never_exceeds_zero():
+    v = np.arange(0.0, 10.0, 0.5)
+    a = np.where(v <= 6.0, 1.2 - 0.2 * v, np.nan)
+    past = v > 6.0
+    out = _past_top(v, a, past)
+    assert np.all(out[past] <= 0.0) and np.all(np.diff(out[past]) <= 0) and out[past].min() >= -3.0
+    np.testing.assert_array_equal(out[~past], a[~past])
+
+
+def _table(values_fn, m0=1000.0):
+    v, s, m, mu = (0.0, 10.0, 20.0), (-5.0, 0.0, 5.0), (0.0, 200.0, 400.0), (0.1, 0.3, 1.0)
+    vv, ss, mm, uu = np.meshgrid(v, s, m, mu, indexing="ij")
+    return TableBasis(v, s, m, mu, m0), values_fn(vv, ss, mm, uu)
+
+
+def test_table_interpolation_is_exact_for_what_it_is_linear_in():
+    m0 = 1000.0
+
+    def f(v, s, m, mu):  # linear in v, slope, 1 / (m0 + m) and mu: reproduced exactly between nodes
+        return 0.5 - 0.02 * v - 0.1 * s + 1500.0 / (m0 + m) + 0.7 * mu
+
+    basis, values = _table(f, m0)
+    rng = np.random.default_rng(0)
+    v, s, m, mu = rng.uniform(0, 20, 500), rng.uniform(-5, 5, 500), rng.uniform(0, 400, 500), rng.uniform(0.1, 1, 500)
+    np.testing.assert_allclose(basis.evaluate(values, v, s, m, mu), f(v, s, m, mu), rtol=1e-12, atol=1e-12)
+    # outside the presets' mu range it is clamped
+    np.testing.assert_allclose(basis.evaluate(values, 5.0, 0.0, 0.0, 1.4), f(5.0, 0.0, 0.0, 1.0))
+
+
+def _doc(basis, values):
+    variables = [{"name": n, "unit": u, "domain": [ax[0], ax[-1]], "center": 0.0, "scale": 1.0}
+                 for n, u, ax in (("v_mps", "m/s", basis.v_mps), ("slope_deg", "deg", basis.slope_deg),
+                                  ("load_kg", "kg", basis.load_kg))]
+    return {"schema": "maxaccel.limits", "schema_version": 1, "category": "V1", "vehicle": "x",
+            "model_version": "m", "basis": "table", "variables": variables, "degrees": [1, 1, 1],
+            "table": {"v_mps": list(basis.v_mps), "slope_deg": list(basis.slope_deg), "load_kg": list(basis.load_kg),
+                      "surface_mu": list(basis.surface_mu), "mass_kg": basis.mass_kg},
+            "coefficients": values.tolist()}
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [(lambda d: d["table"].update(v_mps=[0.0, 20.0, 10.0]), "table.v_mps"),
+     (lambda d: d["table"].update(mass_kg=-1.0), "mass_kg"),
+     (lambda d: d["table"].update(surface_mu=[0.1, 0.3, 5.0]), "surface_mu"),
+     (lambda d: d.update(coefficients=[[[[0.0]]]]), "coefficients"),
+     (lambda d: d["coefficients"][0][0][0].__setitem__(0, 99.0), "plausible"),
+     (lambda d: d["variables"][0].update(domain=[0.0, 15.0]), "domain")],
+)
+def test_bad_table_files_are_refused(change, field):
+    basis, values = _table(lambda v, s, m, mu: 1.0 + 0 * v)
+    doc = _doc(basis, values)
+    assert limits_from_dict(json.loads(json.dumps(doc))).table is not None
+    change(doc)
+    with pytest.raises(ConfigError, match=field):
+        limits_from_dict(doc)
+
+
+def test_a_built_table_reproduces_its_runs_at_the_nodes():
+    table = build_table("v1_pc_si", [0.0, 6.0], [0.0, 440.0], ["dry_asphalt", "snow"], v_max_mps=12.0)
+    lim = limits_from_dict(json.loads(json.dumps(table.to_limits_dict(FileProvenance("V1", "v1_pc_si", "m", "x")))))
+    car = dynamics.load_vehicle("v1_pc_si")
+    run = dynamics.simulate_speed_up(car, slope_deg=6.0, load_kg=440.0, surface="snow", t_max_s=300.0)
+    v = np.array([0.0, 1.0, 5.0, 11.0])
+    env = envelope(run.series, v, run.summary["stop_reason"])
+    np.testing.assert_allclose(lim.a_max(v, 6.0, 440.0, 0.3), np.round(env.a_mps2, 5), atol=1e-9)
+    assert lim.a_max(3.0, 0.0, 0.0, 1.0) > lim.a_max(3.0, 0.0, 0.0, 0.3) > 0  # friction limits the launch
