@@ -55,6 +55,6 @@ limits: install
 	$(VENV)/bin/maxaccel fit --db $(DB) --vehicle V1 --model gear_spline --out dynamics/data/limits_v1_gear_spline.json
 	$(VENV)/bin/maxaccel fit --db $(DB) --vehicle V2 --model gear_spline --out dynamics/data/limits_v2_gear_spline.json
 	$(VENV)/bin/maxaccel fit --db $(DB) --vehicle V3 --model gear_spline --out dynamics/data/limits_v3_gear_spline.json
-	$(VENV)/bin/maxaccel fit --db $(DB) --vehicle V3 --model gear_spline --degrees 3,1 --load unloaded --out dynamics/data/limits_v3_unloaded_gear_spline.json
-	$(VENV)/bin/maxaccel fit --db $(DB) --vehicle V3 --model gear_spline --degrees 3,1 --load loaded --out dynamics/data/limits_v3_loaded_gear_spline.json
+	$(VENV)/bin/maxaccel fit --db $(DB) --vehicle V3 --model gear_spline --load unloaded --out dynamics/data/limits_v3_unloaded_gear_spline.json
+	$(VENV)/bin/maxaccel fit --db $(DB) --vehicle V3 --model gear_spline --load loaded --out dynamics/data/limits_v3_loaded_gear_spline.json
 	$(VENV)/bin/maxaccel table1 --db $(DB) --plot docs/figures/table1_bounds.png

@@ -4,7 +4,9 @@ Each subcommand lives in its own module, which defines ``HELP`` (one line), ``ad
 and ``run(args) -> int``. Only the module of the command being run is imported, so
 ``maxaccel simulate`` never pays for importing torch or highway-env.
 
-User errors (:class:`dynamics.errors.ConfigError`) become one line on stderr and exit code 2.
+User errors (:class:`dynamics.errors.ConfigError`) and command-line errors (an unknown flag, a value
+that is not a number) become one line on stderr and exit code 2; the warning that an SB3 zip or
+pickle is being loaded (``--allow-pickle``, :class:`agents.legacy.PickleWarning`) is one line too.
 """
 
 from __future__ import annotations
@@ -12,8 +14,11 @@ from __future__ import annotations
 import argparse
 import importlib
 import importlib.util
+import os
 import sys
+import warnings
 from collections.abc import Sequence
+from typing import NoReturn
 
 #: subcommand -> module that implements it. Add new commands here.
 COMMANDS: dict[str, str] = {
@@ -50,6 +55,28 @@ def _overview() -> str:
     return "\n".join(lines)
 
 
+class UsageError(Exception):
+    """A command-line error found by argparse (printed as one line by :func:`main`)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors raise :class:`UsageError` instead of printing the usage and exiting."""
+
+    def error(self, message: str) -> NoReturn:
+        raise UsageError(message)
+
+
+def _one_line_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                      line: str | None = None) -> str:
+    """``warnings.formatwarning`` for :class:`agents.legacy.PickleWarning`: one line; others as usual."""
+    if category.__name__ == "PickleWarning":
+        return f"maxaccel: warning: {message}\n"
+    return _FORMAT_WARNING(message, category, filename, lineno, line)
+
+
+_FORMAT_WARNING = warnings.formatwarning
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``maxaccel`` console script. Returns the process exit code."""
     from dynamics.errors import ConfigError
@@ -61,20 +88,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     command, rest = args_list[0], args_list[1:]
     available = _available()
     if command not in available:
-        print(f"maxaccel: error: unknown command {command!r}; one of {', '.join(available)}", file=sys.stderr)
+        print(f"maxaccel: error: unknown command {command[:40]!r}; one of {', '.join(available)}", file=sys.stderr)
         return 2
     module = importlib.import_module(available[command])
-    parser = argparse.ArgumentParser(prog=f"maxaccel {command}", description=getattr(module, "HELP", None))
+    parser = _Parser(prog=f"maxaccel {command}", description=getattr(module, "HELP", None))
     module.add_arguments(parser)
-    args = parser.parse_args(rest)
+    try:
+        args = parser.parse_args(rest)
+    except UsageError as err:
+        print(f"maxaccel {command}: error: {str(err).splitlines()[0][:300]} (see --help)", file=sys.stderr)
+        return 2
+    except SystemExit as done:  # --help
+        return int(done.code or 0)
+    warnings.formatwarning = _one_line_warning
     try:
         return int(module.run(args) or 0)
     except ConfigError as err:
-        print(f"maxaccel {command}: error: {err}", file=sys.stderr)
+        print(f"maxaccel {command}: error: {' '.join(str(err).splitlines())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"maxaccel {command}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of stdout went away (``| head``): stop quietly, as cat does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

@@ -15,7 +15,6 @@ evaluation budget per cell (default 30, which keeps the demo under 5 minutes on 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -71,8 +70,7 @@ def _env_config(spec: str, config: dict[str, Any]) -> dict[str, Any]:
 
     if spec.startswith(BASELINE_PREFIX):
         return config
-    meta = json.loads(resolve_policy(spec).meta.read_text())
-    return {**meta["config"]["env_kwargs"].get("config", {}), **config}
+    return {**resolve_policy(spec).env_kwargs.get("config", {}), **config}
 
 
 def evaluate_stage(episodes: int) -> list[dict[str, Any]]:

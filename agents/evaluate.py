@@ -104,22 +104,28 @@ def run_episode(env: Any, actor: Actor, seed: int) -> EpisodeResult:
 
 
 def make_env(env_id: str, env_kwargs: Mapping[str, Any]) -> Any:
-    """``gym.make(env_id, **env_kwargs)`` with the maxaccel ids registered."""
+    """``gym.make(env_id, **env_kwargs)`` for an allowed id and kwargs (:mod:`agents.env_ids`)."""
     import gymnasium as gym
 
-    import envs  # noqa: F401  (registers the maxaccel ids)
+    from agents.env_ids import check_env_id, check_env_kwargs
 
-    return gym.make(env_id, **env_kwargs)
+    return gym.make(check_env_id(env_id, "env_id"), **check_env_kwargs(env_kwargs, "env_kwargs"))
 
 
 def run_episodes(actor: Actor, env_id: str, env_kwargs: Mapping[str, Any], seeds: Sequence[int], episodes: int,
                  progress: bool = False) -> list[EpisodeResult]:
-    """``episodes`` episodes for each evaluation seed (seed ``s`` → resets ``s, s + 1, …``) on one env."""
+    """``episodes`` episodes for each evaluation seed (seed ``s`` → resets ``s, s + 1, …``) on one env.
+
+    An actor with a ``check_env(env)`` method (a trained policy) checks the env's spaces first.
+    """
     from tqdm import tqdm
 
     episode_seeds = [int(s) + i for s in seeds for i in range(episodes)]
     env = make_env(env_id, env_kwargs)
     try:
+        check = getattr(actor, "check_env", None)
+        if callable(check):
+            check(env)
         return [run_episode(env, actor, seed)
                 for seed in tqdm(episode_seeds, desc="episodes", unit="ep", disable=not progress)]
     finally:
@@ -167,13 +173,14 @@ def summarize(results: Sequence[EpisodeResult]) -> dict[str, Any]:
     }
 
 
-def resolve_actor(spec: str, env_id: str | None,
-                  env_kwargs: Mapping[str, Any] | None) -> tuple[Actor, str, dict[str, Any]]:
+def resolve_actor(spec: str, env_id: str | None, env_kwargs: Mapping[str, Any] | None,
+                  allow_pickle: bool = False) -> tuple[Actor, str, dict[str, Any]]:
     """The actor of ``spec`` and the env it is evaluated on.
 
     ``baseline:NAME`` is a rule of :mod:`agents.baselines` (default env: the departure env with its
     default config); ``shipped:NAME``, a run folder or a model file is a trained policy (default env:
     its training env id and kwargs). ``env_id`` / ``env_kwargs`` replace the defaults.
+    ``allow_pickle`` lets an SB3 zip and pickle load (:mod:`agents.legacy`; they can run code).
     """
     from agents.baselines import BASELINE_PREFIX, ENV_ID, make_baseline
     from agents.policies import load_policy
@@ -181,20 +188,20 @@ def resolve_actor(spec: str, env_id: str | None,
     if spec.startswith(BASELINE_PREFIX):
         kwargs = dict(env_kwargs or {})
         return make_baseline(spec[len(BASELINE_PREFIX):], kwargs.get("config")), env_id or ENV_ID, kwargs
-    policy = load_policy(spec)
-    kwargs = dict(env_kwargs) if env_kwargs is not None else policy.meta.get("config", {}).get("env_kwargs", {})
-    return policy, env_id or policy.meta["env_id"], kwargs
+    policy = load_policy(spec, allow_pickle=allow_pickle)
+    kwargs = dict(env_kwargs) if env_kwargs is not None else policy.files.env_kwargs
+    return policy, env_id or policy.files.env_id, kwargs
 
 
 def evaluate_policy(spec: str, env_id: str | None = None, env_kwargs: Mapping[str, Any] | None = None,
                     seeds: Sequence[int] = (1000,), episodes: int = 100, progress: bool = False,
-                    per_episode: bool = False) -> dict[str, Any]:
+                    per_episode: bool = False, allow_pickle: bool = False) -> dict[str, Any]:
     """Summary of ``spec`` (see :func:`resolve_actor`) on seeded episodes, with what was evaluated.
 
     Keys: the metrics of :func:`summarize`, ``policy``, ``env_id``, ``env_kwargs``, ``seeds``,
     ``episodes_per_seed`` and, with ``per_episode``, ``per_episode`` (one :class:`EpisodeResult` dict each).
     """
-    actor, env_id, kwargs = resolve_actor(spec, env_id, env_kwargs)
+    actor, env_id, kwargs = resolve_actor(spec, env_id, env_kwargs, allow_pickle)
     results = run_episodes(actor, env_id, kwargs, seeds, episodes, progress)
     out = {**summarize(results), "policy": spec, "env_id": env_id, "env_kwargs": kwargs, "seeds": list(seeds),
            "episodes_per_seed": episodes}

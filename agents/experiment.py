@@ -11,7 +11,7 @@ processes (default) or on a Ray cluster (``backend="ray"``).
 
 from __future__ import annotations
 
-import json
+import socket
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
@@ -20,10 +20,31 @@ from typing import Any
 
 from agents.experiment_config import ExperimentConfig
 from dynamics.errors import ConfigError
+from dynamics.files import load_json
+
+#: seconds to wait for a TCP connection to a Ray address before giving up with one line
+RAY_CONNECT_TIMEOUT_S = 10.0
+
+
+def check_ray_address(address: str | None) -> None:
+    """ConfigError unless ``address`` (``HOST:PORT`` or ``ray://HOST:PORT``) accepts a TCP connection within
+    :data:`RAY_CONNECT_TIMEOUT_S` (``ray.init`` itself retries for minutes); None and ``auto`` are not probed."""
+    if address is None or address == "auto":
+        return
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+        raise ConfigError("--address", f"must be auto or HOST:PORT, got {address[:80]!r}")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=RAY_CONNECT_TIMEOUT_S).close()
+    except (OSError, UnicodeError) as err:
+        reason = getattr(err, "strerror", None) or type(err).__name__
+        raise ConfigError("--address", f"cannot reach Ray at {address[:80]} within {RAY_CONNECT_TIMEOUT_S:.0f} s: "
+                          f"{reason}") from None
+
 
 # ---- jobs (module-level functions: picklable for process pools and Ray) -------------------------
 
-def train_job(train_config: str, seed: int, runs_dir: str) -> str:
+def train_job(train_config: str, seed: int, runs_dir: str, allow_pickle: bool = False) -> str:
     """Train (or resume, or skip if finished) one run; returns its folder."""
     from agents.train import train
     from agents.train_config import load_train_config
@@ -31,10 +52,13 @@ def train_job(train_config: str, seed: int, runs_dir: str) -> str:
     cfg = load_train_config(train_config)
     out = Path(runs_dir) / cfg.name / f"seed_{seed}"
     meta = out / "run.json"
-    if (out / "model.zip").is_file() and meta.is_file():
-        if json.loads(meta.read_text()).get("timesteps", 0) >= cfg.total_timesteps:
+    if meta.is_file():
+        done = load_json(meta, "run.json")
+        steps = done.get("timesteps") if isinstance(done, dict) else None
+        if isinstance(steps, int) and steps >= cfg.total_timesteps:
             return str(out)
-    return str(train(cfg, seed=seed, resume=True, runs_dir=Path(runs_dir), progress_bar=False).out_dir)
+    return str(train(cfg, seed=seed, resume=True, runs_dir=Path(runs_dir), progress_bar=False,
+                     allow_pickle=allow_pickle).out_dir)
 
 
 def condition_kwargs(base_kwargs: dict[str, Any], limits: str, overrides: dict[str, Any]) -> dict[str, Any]:
@@ -46,14 +70,14 @@ def condition_kwargs(base_kwargs: dict[str, Any], limits: str, overrides: dict[s
 
 
 def eval_job(policy: str, env_id: str, env_kwargs: dict[str, Any], seeds: Sequence[int], episodes: int,
-             out_file: str) -> str:
+             out_file: str, allow_pickle: bool = False) -> str:
     """Evaluate a policy spec (run folder, or ``baseline:NAME``) and write its summary JSON (skipped if it exists)."""
     from agents.evaluate import evaluate_policy, to_json
 
     out = Path(out_file)
     if out.is_file():
         return str(out)
-    summary = evaluate_policy(policy, env_id, env_kwargs, seeds=seeds, episodes=episodes)
+    summary = evaluate_policy(policy, env_id, env_kwargs, seeds=seeds, episodes=episodes, allow_pickle=allow_pickle)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(".tmp")
     tmp.write_text(to_json(summary, indent=1))
@@ -69,6 +93,7 @@ def run_jobs(fn: Callable[..., str], jobs: list[tuple[Any, ...]], backend: str, 
     if backend == "ray":
         import ray
 
+        check_ray_address(address)
         ray.init(address=address, ignore_reinit_error=True, include_dashboard=False)
         remote = ray.remote(fn)
         return list(ray.get([remote.remote(*job) for job in jobs]))
@@ -83,9 +108,11 @@ def run_jobs(fn: Callable[..., str], jobs: list[tuple[Any, ...]], backend: str, 
 # ---- stages -------------------------------------------------------------------------------------
 
 def train_stage(exp: ExperimentConfig, backend: str = "local", address: str | None = None,
-                workers: int = 2) -> list[str]:
-    """Train every training file of ``exp`` for every seed; returns the run folders."""
-    jobs = [(str(path), seed, str(exp.runs_dir)) for path in exp.train.values() for seed in exp.seeds]
+                workers: int = 2, allow_pickle: bool = False) -> list[str]:
+    """Train every training file of ``exp`` for every seed; returns the run folders.
+
+    ``allow_pickle`` lets runs of an older maxaccel resume from their SB3 checkpoints (they can run code)."""
+    jobs = [(str(path), seed, str(exp.runs_dir), allow_pickle) for path in exp.train.values() for seed in exp.seeds]
     return run_jobs(train_job, jobs, backend, address, workers)
 
 
@@ -116,9 +143,11 @@ def eval_plan(exp: ExperimentConfig) -> list[tuple[Any, ...]]:
 
 
 def eval_stage(exp: ExperimentConfig, backend: str = "local", address: str | None = None,
-               workers: int = 2) -> list[str]:
-    """Run every job of :func:`eval_plan`; returns the summary JSON files."""
-    return run_jobs(eval_job, eval_plan(exp), backend, address, workers)
+               workers: int = 2, allow_pickle: bool = False) -> list[str]:
+    """Run every job of :func:`eval_plan`; returns the summary JSON files.
+
+    ``allow_pickle`` lets run folders of an older maxaccel (SB3 zip and pickles) load; they can run code."""
+    return run_jobs(eval_job, [(*job, allow_pickle) for job in eval_plan(exp)], backend, address, workers)
 
 
 def report_stage(exp: ExperimentConfig) -> Path:

@@ -23,12 +23,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from agents.checks import SEED_MAX, Choice, Integer, Name, check_keys
 from dynamics.errors import ConfigError
+from dynamics.files import load_yaml
 
 REPO = Path(__file__).resolve().parent.parent
 LIMITS = ("stock", "realistic")
+_KEYS = ("name", "train", "seeds", "eval", "baselines", "runs_dir", "results_dir")
+_EVAL_KEYS = ("episodes", "seeds", "limits", "conditions")
+#: engineering bounds: training seeds (the experiment uses 5), evaluation seeds and episodes per seed
+#: (it uses 1 × 100), test conditions (it uses 5)
+SEEDS_MAX, EVAL_SEEDS_MAX, EVAL_EPISODES_MAX, CONDITIONS_MAX = 100, 1000, 1_000_000, 100
 
 
 @dataclass(frozen=True)
@@ -47,49 +52,91 @@ class ExperimentConfig:
     results_dir: Path
 
 
+def _path(value: Any, field: str) -> Path:
+    """A path from the file: relative to the repository root unless absolute."""
+    if not isinstance(value, str) or not value or "\0" in value:
+        raise ConfigError(field, f"must be a path, got {str(value)[:60]!r}")
+    return Path(value) if Path(value).is_absolute() else REPO / value
+
+
 def _train_paths(data: dict[str, Any]) -> dict[str, Path]:
-    """``train``: label → existing training file."""
+    """``train``: label → training file, each read and validated now (not hours later in a worker)."""
+    from agents.train_config import load_train_config
+
     train = data.get("train")
     if not isinstance(train, dict) or not train:
         raise ConfigError("train", "must map a label (e.g. stock, realistic) to a configs/train/*.yaml file")
-    paths = {str(k): (REPO / v if not Path(v).is_absolute() else Path(v)) for k, v in train.items()}
-    for label, path in paths.items():
-        if not path.is_file():
-            raise ConfigError(f"train.{label}", f"no such file {str(path)!r}")
+    paths = {}
+    for label, value in train.items():
+        Name()(label, "train (label)")
+        path = _path(value, f"train.{label}")
+        try:
+            found = path.is_file()
+        except OSError:  # a name the OS refuses (too long, …)
+            found = False
+        if not found:
+            raise ConfigError(f"train.{label}", f"no such file {str(path)[:120]!r}")
+        try:
+            load_train_config(path)
+        except ConfigError as err:
+            raise ConfigError(f"train.{label} ({path.name}) {err.field}", err.problem) from None
+        paths[label] = path
     return paths
+
+
+def _seeds(value: Any, field: str, max_len: int, episodes: int = 1) -> tuple[int, ...]:
+    """A list of at most ``max_len`` seeds (``seed + episodes − 1`` within the seed range)."""
+    if not isinstance(value, list | tuple) or len(value) > max_len:
+        raise ConfigError(field, f"must be a list of at most {max_len} seeds")
+    return tuple(Integer(0, SEED_MAX - episodes + 1)(s, field) for s in value)
 
 
 def _eval_limits(ev: dict[str, Any]) -> tuple[str, ...]:
     """``eval.limits``: acceleration_limits modes, each one of :data:`LIMITS`."""
-    limits = tuple(ev.get("limits", LIMITS))
-    for lim in limits:
-        if lim not in LIMITS:
-            raise ConfigError("eval.limits", f"{lim!r} is not one of {LIMITS}")
-    return limits
+    limits = ev.get("limits", LIMITS)
+    if not isinstance(limits, list | tuple) or not limits:
+        raise ConfigError("eval.limits", f"must be a list of {', '.join(LIMITS)}")
+    return tuple(Choice(LIMITS)(lim, "eval.limits") for lim in limits)
 
 
 def _conditions(ev: dict[str, Any]) -> dict[str, dict[str, Any]]:
     """``eval.conditions``: name → env config overrides (default: the training distribution only)."""
     conditions = ev.get("conditions") or {"training_distribution": {}}
-    if not isinstance(conditions, dict):
-        raise ConfigError("eval.conditions", "must map a name to config overrides")
-    return {str(k): dict(v or {}) for k, v in conditions.items()}
+    if not isinstance(conditions, dict) or len(conditions) > CONDITIONS_MAX:
+        raise ConfigError("eval.conditions", f"must map at most {CONDITIONS_MAX} names to config overrides")
+    out = {}
+    for name, overrides in conditions.items():
+        Name()(name, "eval.conditions (name)")
+        if overrides is not None and not (isinstance(overrides, dict) and all(isinstance(k, str) for k in overrides)):
+            raise ConfigError(f"eval.conditions.{name}", "must be a mapping of env config keys to values")
+        out[name] = dict(overrides or {})
+    return out
+
+
+def _baselines(value: Any) -> tuple[str, ...]:
+    """``baselines``: names of :data:`agents.baselines.BASELINES`."""
+    from agents.baselines import BASELINES
+
+    if not isinstance(value, list | tuple):
+        raise ConfigError("baselines", f"must be a list of {', '.join(BASELINES)}")
+    return tuple(Choice(tuple(BASELINES))(b, "baselines") for b in value)
 
 
 def load_experiment(path: str | Path) -> ExperimentConfig:
-    """Read ``configs/experiments/NAME.yaml``; every problem is a one-line ConfigError."""
+    """Read (``dynamics.files``) and validate ``configs/experiments/NAME.yaml``; every problem is a one-line
+    ConfigError, and every training file it names is validated too."""
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError("--config", f"no such file {str(p)!r}")
-    data = yaml.safe_load(p.read_text())
-    if not isinstance(data, dict):
+    raw = load_yaml(p, "--config")
+    if not isinstance(raw, dict):
         raise ConfigError(str(p), "must be a YAML mapping")
-    ev = data.get("eval") or {}
-    name = str(data.get("name", p.stem))
+    data = check_keys(raw, _KEYS, "")
+    ev = check_keys(data.get("eval") if data.get("eval") is not None else {}, _EVAL_KEYS, "eval")
+    name = Name()(data.get("name", p.stem), "name" if "name" in data else "name (default: the file name)")
+    episodes = Integer(1, EVAL_EPISODES_MAX)(ev.get("episodes", 100), "eval.episodes")
     return ExperimentConfig(
-        name=name, train=_train_paths(data), seeds=tuple(int(s) for s in data.get("seeds", [0])),
-        eval_episodes=int(ev.get("episodes", 100)), eval_seeds=tuple(int(s) for s in ev.get("seeds", [100_000])),
-        eval_limits=_eval_limits(ev), conditions=_conditions(ev), baselines=tuple(data.get("baselines", ())),
-        runs_dir=REPO / str(data.get("runs_dir", f"runs/experiments/{name}")),
-        results_dir=REPO / str(data.get("results_dir", "docs/results")),
+        name=name, train=_train_paths(data), seeds=_seeds(data.get("seeds", [0]), "seeds", SEEDS_MAX),
+        eval_episodes=episodes, eval_seeds=_seeds(ev.get("seeds", [100_000]), "eval.seeds", EVAL_SEEDS_MAX, episodes),
+        eval_limits=_eval_limits(ev), conditions=_conditions(ev), baselines=_baselines(data.get("baselines", [])),
+        runs_dir=_path(data.get("runs_dir", f"runs/experiments/{name}"), "runs_dir"),
+        results_dir=_path(data.get("results_dir", "docs/results"), "results_dir"),
     )

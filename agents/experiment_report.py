@@ -7,12 +7,13 @@ Reads the evaluation summaries of ``runs/experiments/<name>/eval/`` (metrics as 
 from __future__ import annotations
 
 import datetime
-import json
 from pathlib import Path
 from typing import Any
 
 from agents.experiment_config import ExperimentConfig
 from agents.stats import Interval, iqm_interval, relative_pct
+from dynamics.errors import ConfigError
+from dynamics.files import load_json
 
 #: the baseline every cell's success rate is compared with (same condition and limits)
 REFERENCE_BASELINE = "physics_aware"
@@ -21,16 +22,31 @@ METRICS = ("success_rate", "collision_rate", "time_to_clear_s", "max_decel_impos
            "pct_steps_at_bound")
 
 
+def _summary(path: Path) -> dict[str, Any]:
+    """One evaluation file: a JSON object whose report metrics are finite numbers or null."""
+    data = load_json(path, "evaluation file")
+    if not isinstance(data, dict):
+        raise ConfigError(str(path), "must be a JSON object (an evaluation summary)")
+    for m in METRICS:
+        value = data.get(m)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int | float)):
+            raise ConfigError(f"{path.name}: {m}", f"must be a number or null, got {str(value)[:40]!r}")
+    return data
+
+
 def collect(exp: ExperimentConfig) -> dict[str, Any]:
-    """Read every evaluation JSON into {policy label: {condition: {limits: [summary per seed]}}}."""
+    """Read the evaluation JSON of every cell of the experiment that has one (other files in the folder are
+    not read) into {policy label: {condition: {limits: [summary per seed]}}}."""
+    ev = exp.runs_dir / "eval"
     out: dict[str, Any] = {}
-    for f in sorted((exp.runs_dir / "eval").glob("*.json")):
-        parts = f.stem.split("__")
-        if parts[0].startswith("baseline-"):
-            label, cond, lim = parts[0], parts[1], parts[2]
-        else:
-            label, cond, lim = parts[0], parts[2], parts[3]
-        out.setdefault(label, {}).setdefault(cond, {}).setdefault(lim, []).append(json.loads(f.read_text()))
+    cells = [(label, f"{label}__seed{seed}", cond, lim) for label in exp.train for seed in exp.seeds
+             for cond in exp.conditions for lim in exp.eval_limits]
+    cells += [(f"baseline-{b}", f"baseline-{b}", cond, lim) for b in exp.baselines for cond in exp.conditions
+              for lim in exp.eval_limits]
+    for label, stem, cond, lim in cells:
+        path = ev / f"{stem}__{cond}__{lim}.json"
+        if path.is_file():
+            out.setdefault(label, {}).setdefault(cond, {}).setdefault(lim, []).append(_summary(path))
     return out
 
 

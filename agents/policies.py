@@ -1,125 +1,213 @@
-"""Find and load trained policies: a run folder's model, or a policy shipped with the package.
+"""Find and load trained policies: a run folder's, or one shipped with the package (``shipped:NAME``).
 
-A policy is a stable-baselines3 ``.zip`` with a ``run.json`` beside it (written by
-:func:`agents.train.train`: algorithm, env id, training env kwargs, seed, code version) and, if the
-run normalized observations, a ``vecnormalize.pkl``. Shipped policies live in ``agents/policies/``
-as ``NAME.zip``, ``NAME.json`` and ``NAME.vecnormalize.pkl`` and are addressed as ``shipped:NAME``.
+**Safe format** (what ``maxaccel train`` writes, and all that ships): a run folder's ``run.json``
+(config, env id, seed, code and library versions) carries under ``policy`` the record of
+``policy.pt`` (:mod:`agents.safe_format`), so loading runs no code. Shipped policies are
+``agents/policies/NAME.json`` and ``NAME.pt``; both are listed with their SHA-256 in
+``agents/policies/SHA256SUMS`` and checked on every load.
+
+**Legacy**: a run folder of an older maxaccel (``model.zip``, ``vecnormalize.pkl``, a ``run.json``
+without ``policy``) or a model ``.zip`` path is an SB3 zip and pickle, loaded only with
+``allow_pickle`` (:mod:`agents.legacy`).
+
+Every file is read through ``dynamics.files``; the env id and env kwargs of the metadata pass
+:mod:`agents.env_ids` before anything is built.
 """
 
 from __future__ import annotations
 
 import json
-import pickle
+import shutil
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from numpy.typing import NDArray
 
+from agents.checks import Name
+from agents.env_ids import check_env_id, check_env_kwargs
+from agents.safe_format import NormalizationStats, PolicyRecord, sha256_file
 from dynamics.errors import ConfigError
+from dynamics.files import load_json, read_text
 
 SHIPPED_DIR = Path(__file__).resolve().parent / "policies"
 SHIPPED_PREFIX = "shipped:"
+#: ``sha256sum`` format: ``<hex>  <file name>`` per shipped file (``sha256sum -c SHA256SUMS`` checks them too)
+SUMS_FILE = "SHA256SUMS"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PolicyFiles:
-    """Where a policy's model, metadata and normalization statistics are."""
+    """A resolved policy: its metadata file and contents, and its safe record or legacy SB3 files."""
 
     name: str
-    model: Path
-    meta: Path
-    vecnormalize: Path | None
+    meta_path: Path
+    meta: dict[str, Any]
+    env_id: str
+    env_kwargs: dict[str, Any]
+    record: PolicyRecord | None
+    model_zip: Path | None = None
+    vecnormalize_pkl: Path | None = None
 
 
 def shipped_names() -> list[str]:
     """Names usable as ``shipped:NAME``."""
-    return sorted(p.stem for p in SHIPPED_DIR.glob("*.zip"))
+    return sorted(p.stem for p in SHIPPED_DIR.glob("*.pt"))
+
+
+def recorded_sums(folder: Path | None = None) -> dict[str, str]:
+    """File name → SHA-256 from ``SHA256SUMS`` of ``folder`` (default: :data:`SHIPPED_DIR`)."""
+    folder = SHIPPED_DIR if folder is None else folder
+    sums = {}
+    for line in read_text(folder / SUMS_FILE, SUMS_FILE).splitlines():
+        digest, _, name = line.partition("  ")
+        if name:
+            sums[name.strip()] = digest.strip()
+    return sums
+
+
+def verify_shipped(name: str) -> None:
+    """``NAME.json`` and ``NAME.pt`` of :data:`SHIPPED_DIR` match their recorded SHA-256; ConfigError otherwise."""
+    folder = SHIPPED_DIR
+    sums = recorded_sums(folder)
+    for file in (f"{name}.json", f"{name}.pt"):
+        if sums.get(file) != sha256_file(folder / file):
+            raise ConfigError(f"shipped:{name}", f"{folder.name}/{file} does not match its SHA-256 in "
+                              f"{folder.name}/{SUMS_FILE} (damaged or altered); reinstall maxaccel")
+
+
+def _read_meta(path: Path, name: str) -> PolicyFiles:
+    """A metadata file (``run.json`` / ``NAME.json``): env id and kwargs checked, record parsed if present."""
+    meta = load_json(path, "--model")
+    if not isinstance(meta, dict) or not isinstance(meta.get("config", {}), dict):
+        raise ConfigError(str(path), "must be a run.json object with env_id and config")
+    env_id = check_env_id(meta.get("env_id"), f"{path.name}: env_id")
+    env_kwargs = check_env_kwargs(meta.get("config", {}).get("env_kwargs"), f"{path.name}: config.env_kwargs")
+    record = None if "policy" not in meta else PolicyRecord.from_json(meta["policy"], f"{path.name}: policy")
+    return PolicyFiles(name, path, meta, env_id, env_kwargs, record)
+
+
+def _is(kind: str, path: Path) -> bool:
+    """``path.is_dir()`` / ``is_file()``, False for a name the OS refuses (too long, …)."""
+    try:
+        return path.is_dir() if kind == "dir" else path.is_file()
+    except OSError:
+        return False
+
+
+def _legacy(files: PolicyFiles, model_zip: Path) -> PolicyFiles:
+    norm = model_zip.with_name("vecnormalize.pkl")
+    return PolicyFiles(files.name, files.meta_path, files.meta, files.env_id, files.env_kwargs, None, model_zip,
+                       norm if _is("file", norm) else None)
 
 
 def resolve_policy(spec: str) -> PolicyFiles:
-    """``shipped:NAME``, a run folder, or a model ``.zip`` path → its files."""
+    """``shipped:NAME``, a run folder, its ``run.json`` or a model ``.zip`` → its files."""
     if spec.startswith(SHIPPED_PREFIX):
         name = spec[len(SHIPPED_PREFIX):]
-        model = SHIPPED_DIR / f"{name}.zip"
-        if not model.is_file():
-            raise ConfigError("--model", f"no shipped policy {name!r}; shipped: {', '.join(shipped_names()) or 'none'}")
-        norm = SHIPPED_DIR / f"{name}.vecnormalize.pkl"
-        return PolicyFiles(name, model, SHIPPED_DIR / f"{name}.json", norm if norm.is_file() else None)
+        if name not in shipped_names():
+            shipped = ", ".join(shipped_names()) or "none"
+            raise ConfigError("--model", f"no shipped policy {name[:60]!r}; shipped: {shipped}")
+        verify_shipped(name)
+        return _read_meta(SHIPPED_DIR / f"{name}.json", name)
     path = Path(spec)
-    if path.is_dir():
-        path = path / "model.zip"
-    if not path.is_file():
-        raise ConfigError("--model", f"{spec!r} is neither shipped:NAME, a run folder nor a model file")
-    meta = path.with_name("run.json")
-    if not meta.is_file():
-        raise ConfigError("--model", f"{path} has no run.json beside it (train with `maxaccel train`)")
-    norm = path.with_name("vecnormalize.pkl")
-    return PolicyFiles(path.parent.name, path, meta, norm if norm.is_file() else None)
+    if _is("dir", path):
+        folder, meta_path, model_zip = path, path / "run.json", None
+    elif path.suffix == ".zip" and _is("file", path):
+        folder, meta_path, model_zip = path.parent, path.parent / "run.json", path
+    elif path.suffix == ".json" and _is("file", path):
+        folder, meta_path, model_zip = path.parent, path, None
+    else:
+        raise ConfigError("--model", f"{spec[:120]!r} is neither shipped:NAME, baseline:NAME, a run folder, "
+                          "its run.json nor a model .zip")
+    if not _is("file", meta_path):
+        raise ConfigError("--model", f"{folder} has no run.json (train with `maxaccel train`)")
+    files = _read_meta(meta_path, folder.name)
+    if model_zip is not None:
+        return _legacy(files, model_zip)
+    if files.record is not None:
+        return files
+    if _is("file", folder / "model.zip"):
+        return _legacy(files, folder / "model.zip")
+    raise ConfigError("--model", f"{meta_path} holds no policy record and has no model.zip beside it")
 
 
-class ObservationNormalizer:
-    """The frozen observation normalization of a VecNormalize run (identity without one)."""
-
-    def __init__(self, path: Path | None) -> None:
-        self.stats: Any = None
-        if path is not None:
-            with path.open("rb") as fh:
-                vec_normalize = pickle.load(fh)  # noqa: S301 - our own training artefact
-            self.stats = vec_normalize
-
-    def __call__(self, obs: NDArray[Any]) -> NDArray[Any]:
-        if self.stats is None or not getattr(self.stats, "norm_obs", False):
-            return obs
-        rms = self.stats.obs_rms
-        clip = self.stats.clip_obs
-        return np.clip((obs - rms.mean) / np.sqrt(rms.var + self.stats.epsilon), -clip, clip).astype(np.float32)
-
-
-@dataclass
 class LoadedPolicy:
-    """A policy ready to act, an actor of :mod:`agents.evaluate`: model, metadata and observation normalizer."""
+    """A policy ready to act, an actor of :mod:`agents.evaluate`."""
 
-    files: PolicyFiles
-    meta: dict[str, Any]
-    model: Any
-    normalize: ObservationNormalizer
+    def __init__(self, files: PolicyFiles, policy: Any, normalization: NormalizationStats | None,
+                 observation_space: Any, action_space: Any) -> None:
+        self.files = files
+        self.meta = files.meta
+        self.policy = policy  # SB3 policy (safe format) or SB3 model (legacy): both have predict()
+        self.normalization = normalization
+        self.observation_space = observation_space
+        self.action_space = action_space
+
+    def normalize(self, obs: NDArray[Any]) -> NDArray[Any]:
+        """``obs`` with the training run's frozen VecNormalize statistics applied (unchanged without)."""
+        return obs if self.normalization is None else self.normalization.normalize(obs)
 
     def __call__(self, obs: NDArray[Any], info: Mapping[str, Any] | None = None) -> Any:
         """The deterministic action for ``obs`` (``info`` is not read)."""
-        action, _ = self.model.predict(self.normalize(obs), deterministic=True)
+        action, _ = self.policy.predict(self.normalize(obs), deterministic=True)
         return action
 
+    def check_env(self, env: Any) -> None:
+        """ConfigError unless ``env`` has the observation and action spaces the policy was trained on."""
+        for what, mine, theirs in (("observation", self.observation_space, env.observation_space),
+                                   ("action", self.action_space, env.action_space)):
+            if mine != theirs:
+                raise ConfigError("--env-config", f"the env's {what} space {theirs} is not the policy's {mine}; "
+                                  "evaluate on the env config it was trained for")
 
-def load_policy(spec: str) -> LoadedPolicy:
-    """Load ``spec`` (see :func:`resolve_policy`) on the CPU."""
-    from agents.train import algo_class
+
+def load_policy(spec: str, allow_pickle: bool = False) -> LoadedPolicy:
+    """Load ``spec`` (see :func:`resolve_policy`) on the CPU; SB3 zips and pickles only with ``allow_pickle``."""
+    from agents.legacy import load_sb3_model, load_sb3_normalization, warn_loaded
+    from agents.safe_format import build_policy
 
     files = resolve_policy(spec)
-    meta = json.loads(files.meta.read_text())
-    algo = meta.get("algo")
+    if files.record is not None:
+        policy = build_policy(files.record, files.meta_path.parent, f"--model {spec[:80]}")
+        return LoadedPolicy(files, policy, files.record.normalization, files.record.observation_space,
+                            files.record.action_space)
+    from agents.train_config import algo_class
+
+    algo = files.meta.get("algo")
     if algo not in ("ppo", "sac", "dqn"):
-        raise ConfigError(str(files.meta), f"unknown algo {algo!r}")
-    model = algo_class(algo).load(str(files.model), device="cpu")
-    return LoadedPolicy(files, meta, model, ObservationNormalizer(files.vecnormalize))
+        raise ConfigError(str(files.meta_path), f"unknown algo {str(algo)[:40]!r}")
+    hint = ", or convert it once with agents.legacy.convert_sb3_policy (docs/agents.md)"
+    if "policy" in files.meta:
+        hint = f", or give the run folder {files.meta_path.parent}, whose safe files need no opt-in"
+    assert files.model_zip is not None  # resolve_policy: no record means a model zip
+    model = load_sb3_model(algo_class(algo), files.model_zip, allow_pickle, hint, device="cpu")
+    stats = None if files.vecnormalize_pkl is None else load_sb3_normalization(files.vecnormalize_pkl, allow_pickle)
+    warn_loaded(files.model_zip)
+    return LoadedPolicy(files, model, stats, model.observation_space, model.action_space)
+
+
+def write_sums() -> Path:
+    """Rewrite ``SHA256SUMS`` of :data:`SHIPPED_DIR` for every shipped ``NAME.json`` and ``NAME.pt``."""
+    folder = SHIPPED_DIR
+    lines = [f"{sha256_file(folder / f)}  {f}" for name in sorted(p.stem for p in folder.glob("*.pt"))
+             for f in (f"{name}.json", f"{name}.pt")]
+    out = folder / SUMS_FILE
+    out.write_text("\n".join(lines) + "\n")
+    return out
 
 
 def ship_policy(run_dir: Path, name: str) -> PolicyFiles:
-    """Copy a finished run (model, run.json, VecNormalize statistics) into the package as ``shipped:NAME``."""
-    import shutil
-
-    model = run_dir / "model.zip"
-    meta = run_dir / "run.json"
-    if not model.is_file() or not meta.is_file():
-        raise ConfigError("run", f"{run_dir} holds no finished run (model.zip + run.json)")
+    """Copy a finished run (``run.json`` with its record, ``policy.pt``) into the package as ``shipped:NAME``."""
+    Name()(name, "name")
+    files = resolve_policy(str(run_dir))
+    if files.record is None:
+        raise ConfigError("run", f"{run_dir} holds no safe-format policy (policy.pt + its record in run.json)")
     SHIPPED_DIR.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(model, SHIPPED_DIR / f"{name}.zip")
-    record = json.loads(meta.read_text())
-    record["shipped_from"] = str(run_dir)
-    (SHIPPED_DIR / f"{name}.json").write_text(json.dumps(record, indent=2, default=str))
-    norm = run_dir / "vecnormalize.pkl"
-    if norm.is_file():
-        shutil.copyfile(norm, SHIPPED_DIR / f"{name}.vecnormalize.pkl")
+    shutil.copyfile(run_dir / files.record.weights, SHIPPED_DIR / f"{name}.pt")
+    meta = {**files.meta, "shipped_from": str(run_dir)}
+    meta["policy"] = {**meta["policy"], "weights": f"{name}.pt"}
+    (SHIPPED_DIR / f"{name}.json").write_text(json.dumps(meta, indent=2, allow_nan=False))
+    write_sums()
     return resolve_policy(SHIPPED_PREFIX + name)

@@ -14,3 +14,7 @@ class ConfigError(ValueError):
         self.field = field
         self.problem = problem
         super().__init__(f"{field}: {problem}")
+
+    def __reduce__(self) -> tuple[type[ConfigError], tuple[str, str]]:
+        """Picklable with its two fields (errors cross process pools: sweeps, experiments)."""
+        return (type(self), (self.field, self.problem))

@@ -134,13 +134,16 @@ def check_output_path(path: str | os.PathLike[str], field: str) -> Path:
     must be creatable there (this catches read-only and pseudo file systems such as /proc even for
     root). The probe is removed again; nothing else is created."""
     p = Path(path)
-    if p.is_dir():
-        raise ConfigError(field, f"{str(p)!r} is a folder; give a file name")
-    existing = p.parent
-    while not existing.exists() and existing != existing.parent:
-        existing = existing.parent
-    if not existing.is_dir():
-        raise ConfigError(field, f"{str(existing)!r} is not a folder")
+    try:
+        if p.is_dir():
+            raise ConfigError(field, f"{str(p)!r} is a folder; give a file name")
+        existing = p.parent
+        while not existing.exists() and existing != existing.parent:
+            existing = existing.parent
+        if not existing.is_dir():
+            raise ConfigError(field, f"{str(existing)!r} is not a folder")
+    except OSError as err:  # e.g. a name longer than the file system allows
+        raise ConfigError(field, f"cannot use {str(p)[:80]!r}: {err.strerror or err}") from None
     try:
         if p.exists():
             with p.open("ab"):

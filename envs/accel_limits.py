@@ -1,4 +1,9 @@
-"""Lazy per-category loading of the fitted a_max(v, slope, load) and a fast scalar evaluator.
+"""Per-category loading and checking of the fitted a_max(v, slope, load), and a fast scalar evaluator.
+
+:class:`LimitsRegistry` reads ``limits_files`` (keys V1, V2, V3 only) at once and the packaged files
+on first use, and accepts a file only if it is filed under its own category, uses the power basis
+and passes :func:`check_plausible`: a_max is finite everywhere on the domain by construction and
+plausible on a grid over it. A step can therefore never meet a NaN or infinite bound.
 
 The environment asks for a_max once per vehicle per simulation frame, with Python floats. The
 vectorized :meth:`dynamics.limits.AccelerationLimits.a_max` costs ~30 µs per scalar call (array
@@ -14,14 +19,16 @@ Grade convention: the environments speak ``grade_pct`` (rise/run x 100); the fit
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping
-from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
 from dynamics.errors import ConfigError
 from dynamics.limits import AccelerationLimits, load_limits
+from envs.categories import CATEGORIES, G_MPS2
+from envs.checks import mapping, show
 
 _CANONICAL = ("v_mps", "slope_deg", "load_kg")
 
@@ -36,35 +43,41 @@ def slope_deg_to_grade_pct(slope_deg: float) -> float:
     return 100.0 * math.tan(math.radians(slope_deg))
 
 
+#: (domain low, domain high, center, scale) of one axis of a fitted limit
+Axis = tuple[float, float, float, float]
+
+
+def _canonical(limits: AccelerationLimits) -> tuple[NDArray[np.float64], dict[str, Axis]]:
+    """The coefficient tensor in canonical axis order (v, slope, load), a missing axis with degree 0,
+    and every canonical axis (a missing one: unbounded domain, center 0, scale 1)."""
+    coef: NDArray[np.float64] = np.asarray(limits.coefficients, dtype=np.float64)
+    names = [var.name for var in limits.variables]
+    for name in _CANONICAL:
+        if name not in names:
+            coef = coef[..., np.newaxis]
+            names.append(name)
+    coef = np.transpose(coef, [names.index(n) for n in _CANONICAL])
+    dom = {var.name: var for var in limits.variables}
+    axes: dict[str, Axis] = {name: (-math.inf, math.inf, 0.0, 1.0) for name in _CANONICAL}
+    for name, var in dom.items():
+        axes[name] = (var.domain[0], var.domain[1], var.center, var.scale)
+    return coef, axes
+
+
 class ScalarAmax:
     """a_max(v, slope) [m/s²] of one vehicle with a fixed load, evaluated on Python floats."""
 
     __slots__ = ("_c2", "_v_lo", "_v_hi", "_v_c", "_v_s", "_s_lo", "_s_hi", "_s_c", "_s_s", "_cache")
 
     def __init__(self, limits: AccelerationLimits, load_kg: float) -> None:
-        coef: NDArray[np.float64] = np.asarray(limits.coefficients, dtype=np.float64)
-        names = [var.name for var in limits.variables]
-        # bring the tensor to canonical axis order (v, slope, load); a missing axis has degree 0
-        for name in _CANONICAL:
-            if name not in names:
-                coef = coef[..., np.newaxis]
-                names.append(name)
-        coef = np.transpose(coef, [names.index(n) for n in _CANONICAL])
-        dom = {var.name: var for var in limits.variables}
-
-        def axis(name: str) -> tuple[float, float, float, float]:
-            if name in dom:
-                var = dom[name]
-                return var.domain[0], var.domain[1], var.center, var.scale
-            return -math.inf, math.inf, 0.0, 1.0
-
-        l_lo, l_hi, l_c, l_s = axis("load_kg")
+        coef, axes = _canonical(limits)
+        l_lo, l_hi, l_c, l_s = axes["load_kg"]
         u_load = (min(max(load_kg, l_lo), l_hi) - l_c) / l_s
         powers = u_load ** np.arange(coef.shape[2])
         c2 = coef @ powers  # shape (n1 + 1, n2 + 1): coefficient of u_v^i u_s^j
         self._c2 = c2
-        self._v_lo, self._v_hi, self._v_c, self._v_s = axis("v_mps")
-        self._s_lo, self._s_hi, self._s_c, self._s_s = axis("slope_deg")
+        self._v_lo, self._v_hi, self._v_c, self._v_s = axes["v_mps"]
+        self._s_lo, self._s_hi, self._s_c, self._s_s = axes["slope_deg"]
         self._cache: dict[float, tuple[float, ...]] = {}
 
     def _speed_poly(self, slope_deg: float) -> tuple[float, ...]:
@@ -90,32 +103,103 @@ class ScalarAmax:
         return acc
 
 
-class LimitsRegistry:
-    """Loads each category's fitted limits on first use; ``limits_files`` overrides packaged files."""
+#: a_max [m/s²] accepted anywhere on a coefficient file's domain. Lower: -g, free fall: no vehicle at
+#: full throttle decelerates faster than gravity pulls on the steepest grade. Upper: 15 m/s², about
+#: 1.5 g, the traction limit mu g of the highest accepted friction (SURFACE_MU_RANGE: 1.5) and above the
+#: quickest production cars' average 0-100 km/h acceleration (~12 m/s² for 2.3 s). Engineering bounds.
+PLAUSIBLE_A_MAX_MPS2 = (-G_MPS2, 15.0)
+#: the largest sum of |coefficient| x |u|^power over a file's domain [m/s²]. The sum bounds |a_max|
+#: everywhere on the domain, so an evaluation can neither overflow nor lose all its digits; the
+#: packaged fits have 4-21 m/s². Engineering bound (10^6: far above any usable fit).
+MAX_COEFFICIENT_SUM_MPS2 = 1e6
+#: grid points per axis (v, slope, load) of the plausibility check
+_CHECK_GRID = (81, 17, 9)
+#: the keys of config ``limits_files``: the categories' coefficient-file keys
+LIMITS_KEYS = tuple(sorted({cat.limits_key for cat in CATEGORIES.values()}))
 
-    def __init__(self, limits_files: Mapping[str, str | Path] | None = None) -> None:
-        self._files = dict(limits_files or {})
-        for key, path in self._files.items():
-            if not Path(path).is_file():
-                raise ConfigError(f"limits_files.{key}", f"no such coefficient file: {path}")
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
+
+
+def _grid(axis: Axis, n: int) -> NDArray[np.float64]:
+    """Scaled coordinates u of ``n`` points across one axis' domain (one point, u = 0, if unbounded)."""
+    lo, hi, center, scale = axis
+    if not math.isfinite(lo):
+        return np.zeros(1)
+    return (np.linspace(lo, hi, n) - center) / scale
+
+
+def check_plausible(limits: AccelerationLimits, field: str, origin: str) -> None:
+    """ConfigError naming ``field`` unless a_max of ``limits`` (power basis) is finite and plausible.
+
+    Finite by construction: the sum of |c_ijk| |u_v|^i |u_s|^j |u_l|^k at the domain's widest point
+    bounds |a_max| (and every partial sum of the step-time Horner scheme) on the whole domain, and
+    the step-time evaluator clamps every input to the domain; the sum must stay below
+    :data:`MAX_COEFFICIENT_SUM_MPS2`. Plausible: a_max inside :data:`PLAUSIBLE_A_MAX_MPS2` on a grid of
+    the whole domain."""
+    coef, axes = _canonical(limits)
+    grids = [_grid(axes[name], n) for name, n in zip(_CANONICAL, _CHECK_GRID, strict=True)]
+    widest = [float(np.max(np.abs(u))) for u in grids]
+    with np.errstate(all="ignore"):
+        weights = [w ** np.arange(d) for w, d in zip(widest, coef.shape, strict=True)]
+        bound = float(np.einsum("ijk,i,j,k->", np.abs(coef), *weights))
+        powers = [u[:, np.newaxis] ** np.arange(d) for u, d in zip(grids, coef.shape, strict=True)]
+        a = np.einsum("ijk,ai,bj,ck->abc", coef, *powers)
+    if not bound <= MAX_COEFFICIENT_SUM_MPS2:
+        raise ConfigError(field, f"{origin}: its coefficients sum to {bound:.3g} m/s² over the domain "
+                                 f"(at most {MAX_COEFFICIENT_SUM_MPS2:g}): a_max could overflow")
+    lo, hi = PLAUSIBLE_A_MAX_MPS2
+    if not (lo <= a.min() and a.max() <= hi):
+        raise ConfigError(field, f"{origin}: a_max spans [{a.min():.3g}, {a.max():.3g}] m/s² on its domain, "
+                                 f"outside the plausible [{lo:.3g}, {hi:g}] m/s²")
+
+
+class LimitsRegistry:
+    """Each category's fitted limits; ``limits_files`` overrides the packaged files.
+
+    A file given in ``limits_files`` is loaded and checked at once; a packaged file on first use.
+    Every file must be filed under its own category (a V3 file given as V1 is refused), use the
+    power basis (the step-time evaluator :class:`ScalarAmax`) and pass :func:`check_plausible`."""
+
+    def __init__(self, limits_files: Mapping[str, str | os.PathLike[str]] | None = None) -> None:
+        files = mapping("limits_files", {} if limits_files is None else limits_files, LIMITS_KEYS)
+        self._files: dict[str, str] = {key: _existing_file(f"limits_files.{key}", path)
+                                       for key, path in files.items()}
         self._limits: dict[str, AccelerationLimits] = {}
         self._evaluators: dict[tuple[str, float], ScalarAmax] = {}
+        for key in self._files:
+            self.limits(key)
 
     def limits(self, key: str) -> AccelerationLimits:
         """The fitted limits for category key ``key`` (ConfigError if neither packaged nor given)."""
         lim = self._limits.get(key)
         if lim is None:
-            source = self._files.get(key, key)
-            try:
-                lim = load_limits(source)
-            except ConfigError as err:
-                raise ConfigError(
-                    f"limits_files.{key}",
-                    f"{err.problem}. Pass config 'limits_files': "
-                    f"{{'{key}': '/path/limits_{key.lower()}.json'}} "
-                    "or install the packaged coefficient files (dynamics/data/)",
-                ) from None
+            lim = self._load(key)
             self._limits[key] = lim
+        return lim
+
+    def _load(self, key: str) -> AccelerationLimits:
+        """Load and check the file of ``key``: the given one, or the packaged one."""
+        field = f"limits_files.{key}"
+        given = self._files.get(key)
+        try:
+            lim = load_limits(key if given is None else given)
+        except ConfigError as err:
+            if given is not None:
+                raise ConfigError(field, _one_line(str(err))) from None
+            raise ConfigError(
+                field,
+                f"{_one_line(err.problem)}. Pass config 'limits_files': "
+                f"{{'{key}': '/path/limits_{key.lower()}.json'}} "
+                "or install the packaged coefficient files (dynamics/data/)",
+            ) from None
+        origin = f"packaged limits {key}" if given is None else given
+        if lim.category != key:
+            raise ConfigError(field, f"{origin} is a coefficient file of category {show(lim.category)}, not {key}")
+        if lim.spline is not None:
+            raise ConfigError(field, f"{origin}: the envs evaluate the power basis (Eq. 3) only, not gear_spline")
+        check_plausible(lim, field, origin)
         return lim
 
     def evaluator(self, key: str, load_kg: float) -> ScalarAmax:
@@ -127,3 +211,15 @@ class LimitsRegistry:
                 self._evaluators.clear()
             self._evaluators[(key, load_kg)] = ev
         return ev
+
+
+def _existing_file(field: str, path: object) -> str:
+    """``path`` (a string or path object) as an absolute path to an existing file; ConfigError otherwise.
+
+    Absolute, so that a file named like a packaged category (``V1``) is never read as that category."""
+    if not isinstance(path, str | os.PathLike):
+        raise ConfigError(field, f"must be the path of a coefficient file, got {show(path)}")
+    text = os.fspath(path)
+    if not isinstance(text, str) or not os.path.isfile(text):
+        raise ConfigError(field, f"no such coefficient file: {show(text)}")
+    return os.path.abspath(text)

@@ -1,8 +1,9 @@
 """highway-env action types whose controlled vehicle is our bounded class.
 
 highway-env's ``action_factory`` is a closed if/elif on type strings (envs/common/action.py
-L336-346), so :func:`bounded_action_factory` mirrors it and the env overrides ``define_spaces``.
-Only ``vehicle_class`` changes: spaces, mapping and clipping stay highway-env's.
+L336-346), so :func:`bounded_action_factory` mirrors it for the three supported types and the env
+overrides ``define_spaces``. Only ``vehicle_class`` changes: spaces, mapping and clipping stay
+highway-env's. The action config is checked by :mod:`envs.highway_config` before it gets here.
 """
 
 from __future__ import annotations
@@ -13,7 +14,6 @@ from typing import Any
 
 from highway_env.envs.common.action import ActionType, ContinuousAction, DiscreteAction, DiscreteMetaAction
 
-from dynamics.errors import ConfigError
 from envs.bounded_vehicle import BoundedBicycleVehicle, BoundedMDPVehicle, BoundedVehicle
 
 
@@ -41,17 +41,14 @@ class BoundedDiscreteMetaAction(DiscreteMetaAction):
         return functools.partial(BoundedMDPVehicle, target_speeds=self.target_speeds)
 
 
+#: highway-env action type -> its bounded counterpart (the types envs.highway_config.ACTION_TYPES accepts)
+BOUNDED_ACTIONS: dict[str, type[ActionType]] = {
+    "ContinuousAction": BoundedContinuousAction,
+    "DiscreteAction": BoundedDiscreteAction,
+    "DiscreteMetaAction": BoundedDiscreteMetaAction,
+}
+
+
 def bounded_action_factory(env: Any, config: dict[str, Any]) -> ActionType:
-    """Build the bounded counterpart of highway-env's action type ``config["type"]``."""
-    kind = config.get("type")
-    if kind == "ContinuousAction":
-        return BoundedContinuousAction(env, **config)
-    if kind == "DiscreteAction":
-        return BoundedDiscreteAction(env, **config)
-    if kind == "DiscreteMetaAction":
-        return BoundedDiscreteMetaAction(env, **config)
-    raise ConfigError(
-        "action.type",
-        f"{kind!r} is not supported by maxaccel envs; "
-        "use ContinuousAction, DiscreteAction or DiscreteMetaAction",
-    )
+    """Build the bounded counterpart of highway-env's action type ``config["type"]`` (a checked config)."""
+    return BOUNDED_ACTIONS[config["type"]](env, **config)

@@ -35,10 +35,13 @@ from numpy.typing import NDArray
 from dynamics.errors import ConfigError
 from envs.accel_limits import LimitsRegistry, ScalarAmax, grade_pct_to_slope_deg, slope_deg_to_grade_pct
 from envs.categories import G_MPS2, LoadDistribution, VehicleCategory
+from envs.checks import choice, real
 
 #: values of config ``acceleration_limits``: highway-env's idealized limits, or the bounds of this module
 MODES = ("stock", "realistic")
-#: accepted (physical) range of the peak tyre-road friction coefficient [-]
+#: accepted range of the peak tyre-road friction coefficient [-]: engineering bound around the surface
+#: presets of dynamics/vehicle/surfaces.py (ice D = 0.1 ... dry D = 1.0, MathWorks Simscape Magic
+#: Formula values), widened to glare ice (0.05) and racing tyres on dry asphalt (1.5)
 SURFACE_MU_RANGE = (0.05, 1.5)
 
 
@@ -139,18 +142,12 @@ def bounded_accelerations_mps2(command_mps2: NDArray[np.float64], lower_mps2: ND
 
 def check_mode(value: Any) -> str:
     """Config ``acceleration_limits``: one of :data:`MODES`; ConfigError otherwise."""
-    if value not in MODES:
-        raise ConfigError("acceleration_limits", f"{value!r} is not one of {MODES}")
-    return str(value)
+    return choice("acceleration_limits", value, MODES)
 
 
 def check_surface_mu(value: Any) -> float:
     """Config ``surface_mu`` as a float inside :data:`SURFACE_MU_RANGE`; ConfigError otherwise."""
-    mu = float(value)
-    lo, hi = SURFACE_MU_RANGE
-    if not lo <= mu <= hi:
-        raise ConfigError("surface_mu", f"{mu} is outside the physical range [{lo}, {hi}]")
-    return mu
+    return real("surface_mu", value, *SURFACE_MU_RANGE)
 
 
 @dataclass(frozen=True)

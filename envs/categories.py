@@ -7,6 +7,7 @@ centre to centre, so :mod:`envs.bounded_vehicle` adds half of both vehicle lengt
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -14,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from dynamics.errors import ConfigError
+from envs.checks import interval, key_text, mapping, real, show
 
 #: standard gravity [m/s²] (CGPM 1901, exact by definition)
 G_MPS2 = 9.80665
@@ -120,14 +122,16 @@ DEFAULT_TRAFFIC_MIX: dict[str, dict[str, Any]] = {
 }
 
 
-def get_category(name: str) -> VehicleCategory:
-    """The category called ``name``; ConfigError if unknown."""
+def get_category(name: Any, field: str = "category") -> VehicleCategory:
+    """The category called ``name``; ConfigError naming ``field`` if unknown."""
     try:
         return CATEGORIES[name]
     except (KeyError, TypeError):
-        raise ConfigError(
-            "category", f"unknown vehicle category {name!r}; known: {sorted(CATEGORIES)}"
-        ) from None
+        raise ConfigError(field, f"unknown vehicle category {show(name)}; known: {sorted(CATEGORIES)}") from None
+
+
+#: the largest share of a category in a mix (shares are normalized; this keeps their sum finite)
+MAX_SHARE = 1e6
 
 
 @dataclass(frozen=True)
@@ -163,22 +167,9 @@ class CategoryChoice:
                 yield CATEGORIES[name], load
 
 
-def number_or_pair(field: str, value: Any, unit: str = "") -> tuple[float, float]:
-    """A config value given as a number x (-> (x, x)) or as ``[low, high]``; ConfigError otherwise.
-
-    ``unit``: named in the error message (``"kg"``). The values are not checked."""
-    if isinstance(value, int | float) and not isinstance(value, bool):
-        return float(value), float(value)
-    if isinstance(value, list | tuple) and len(value) == 2:
-        return float(value[0]), float(value[1])
-    raise ConfigError(field, f"must be a number or [low, high]{f' in {unit}' if unit else ''}, got {value!r}")
-
-
 def parse_load(field: str, value: Any, category: VehicleCategory) -> LoadDistribution:
     """``load_kg`` as a number (fixed) or ``[low, high]`` (uniform). Checks the category limit."""
-    low, high = number_or_pair(field, value, "kg")
-    if not (np.isfinite(low) and np.isfinite(high)) or low < 0 or high < low:
-        raise ConfigError(field, f"needs 0 <= low <= high, got [{low}, {high}] kg")
+    low, high = interval(field, value, 0.0, math.inf, "kg", scalar=True)
     if high > category.max_load_kg:
         raise ConfigError(
             field, f"{high:g} kg is above the {category.name} limit of {category.max_load_kg:g} kg"
@@ -186,30 +177,26 @@ def parse_load(field: str, value: Any, category: VehicleCategory) -> LoadDistrib
     return LoadDistribution(low, high)
 
 
-def parse_ego(spec: Mapping[str, Any]) -> CategoryChoice:
+def parse_ego(spec: Any) -> CategoryChoice:
     """Config ``ego``: ``{"category": "V1", "load_kg": 0}``; load may be ``[low, high]``."""
-    if not isinstance(spec, Mapping):
-        raise ConfigError("ego", f"must be a dict with 'category' and 'load_kg', got {spec!r}")
-    cat = get_category(spec.get("category", "V1"))
+    spec = mapping("ego", spec, ("category", "load_kg"))
+    cat = get_category(spec.get("category", "V1"), "ego.category")
     load = parse_load("ego.load_kg", spec.get("load_kg", 0.0), cat)
     return CategoryChoice((cat.name,), (1.0,), (load,))
 
 
-def parse_traffic_mix(spec: Mapping[str, Any]) -> CategoryChoice:
+def parse_traffic_mix(spec: Any) -> CategoryChoice:
     """Config ``traffic_mix``: ``{"V1": {"share": 0.6, "load_kg": [0, 300]}, "V3": {...}}``."""
     if not isinstance(spec, Mapping) or not spec:
-        raise ConfigError("traffic_mix", f"must be a non-empty dict keyed by category, got {spec!r}")
+        raise ConfigError("traffic_mix", f"must be a non-empty mapping keyed by category, got {show(spec)}")
     names, shares, loads = [], [], []
     for name, entry in spec.items():
-        cat = get_category(name)
-        if not isinstance(entry, Mapping):
-            raise ConfigError(f"traffic_mix.{name}", "must be a dict with 'share' and 'load_kg'")
-        share = float(entry.get("share", 0.0))
-        if not np.isfinite(share) or share < 0:
-            raise ConfigError(f"traffic_mix.{name}.share", f"must be >= 0, got {share}")
+        field = f"traffic_mix.{key_text(name)}"
+        cat = get_category(name, field)
+        entry = mapping(field, entry, ("share", "load_kg"))
         names.append(cat.name)
-        shares.append(share)
-        loads.append(parse_load(f"traffic_mix.{name}.load_kg", entry.get("load_kg", 0.0), cat))
+        shares.append(real(f"{field}.share", entry.get("share", 0.0), 0.0, MAX_SHARE))
+        loads.append(parse_load(f"{field}.load_kg", entry.get("load_kg", 0.0), cat))
     total = sum(shares)
     if total <= 0:
         raise ConfigError("traffic_mix", "the shares sum to zero")

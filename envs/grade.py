@@ -15,15 +15,30 @@ from __future__ import annotations
 
 import bisect
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from dynamics.errors import ConfigError
+from envs.checks import choice, key_text, mapping, real, show
 
 LaneIndex = tuple[str, str, int]
+
+#: accepted grades [%]: the steepest public streets climb about 35 % (Baldwin Street, Dunedin, Guinness
+#: World Records); the fitted domains reach 17.6 % (10 deg). Engineering bound: 40 %
+GRADE_RANGE_PCT = (-40.0, 40.0)
+#: accepted longitudinal positions of profile points [m]: engineering bound, 10 x the longest lane of
+#: the envs (highway-env's straight road, 10 km)
+PROFILE_S_RANGE_M = (-1e5, 1e5)
+#: the most points of one grade profile, values of a ``choice`` and edges named: engineering bounds
+#: (a profile point every metre of a 10 km road; a few dozen edges per road)
+MAX_PROFILE_POINTS = 10_000
+MAX_CHOICES = 100
+MAX_EDGES = 1000
+_SPEC_KEYS = ("distribution", "grade_pct", "low_pct", "high_pct", "values_pct", "lanes", "uphill_heading_deg",
+              "profiles")
 
 
 @dataclass(frozen=True)
@@ -39,19 +54,19 @@ class GradeProfile:
         return GradeProfile((0.0,), (float(grade_pct),), float(grade_pct))
 
     @staticmethod
-    def from_points(points: Sequence[Sequence[float]], name: str = "profile") -> GradeProfile:
-        """From ``[[s_m, grade_pct], ...]`` with strictly increasing s."""
-        try:
-            arr = np.asarray(points, dtype=float)
-        except (TypeError, ValueError):
-            raise ConfigError(name, "must be a list of [s_m, grade_pct] pairs") from None
-        if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 1 or not np.all(np.isfinite(arr)):
-            raise ConfigError(name, "must be a non-empty list of finite [s_m, grade_pct] pairs")
-        if np.any(np.diff(arr[:, 0]) <= 0):
+    def from_points(points: Any, name: str = "profile") -> GradeProfile:
+        """From ``[[s_m, grade_pct], ...]`` with strictly increasing s [m] and grades [%] in :data:`GRADE_RANGE_PCT`."""
+        if not isinstance(points, list | tuple) or not 1 <= len(points) <= MAX_PROFILE_POINTS:
+            raise ConfigError(name, f"must be a list of 1 to {MAX_PROFILE_POINTS} [s_m, grade_pct] pairs")
+        if not all(isinstance(p, list | tuple) and len(p) == 2 for p in points):
+            raise ConfigError(name, "must be a list of [s_m, grade_pct] pairs")
+        s_m = [real(name, p[0], *PROFILE_S_RANGE_M, "m") for p in points]
+        grade = [real(name, p[1], *GRADE_RANGE_PCT, "%") for p in points]
+        if any(b <= a for a, b in zip(s_m[:-1], s_m[1:], strict=True)):
             raise ConfigError(name, "s_m must be strictly increasing")
-        if np.all(arr[:, 1] == arr[0, 1]):
-            return GradeProfile.constant(float(arr[0, 1]))
-        return GradeProfile(tuple(arr[:, 0].tolist()), tuple(arr[:, 1].tolist()))
+        if all(g == grade[0] for g in grade):
+            return GradeProfile.constant(grade[0])
+        return GradeProfile(tuple(s_m), tuple(grade))
 
     def at(self, s_m: float) -> float:
         """Grade [%] at s [m]; held constant beyond the first and last points.
@@ -123,38 +138,31 @@ class GradeSpec:
     profiles: tuple[tuple[str, GradeProfile], ...] = ()
 
     @staticmethod
-    def parse(spec: Mapping[str, Any] | None) -> GradeSpec:
+    def parse(spec: Any) -> GradeSpec:
+        """Config ``grade`` (None: flat); ConfigError naming the first bad key."""
         if spec is None:
             return GradeSpec()
-        if not isinstance(spec, Mapping):
-            raise ConfigError("grade", f"must be a dict, got {spec!r}")
-        known = {"distribution", "grade_pct", "low_pct", "high_pct", "values_pct", "lanes",
-                 "uphill_heading_deg", "profiles"}
-        unknown = set(spec) - known
-        if unknown:
-            raise ConfigError("grade", f"unknown keys {sorted(unknown)}; known: {sorted(known)}")
-        dist = spec.get("distribution", "fixed")
-        if dist not in ("fixed", "uniform", "choice"):
-            raise ConfigError("grade.distribution", f"{dist!r} is not one of 'fixed', 'uniform', 'choice'")
-        values = tuple(float(x) for x in spec.get("values_pct", ()))
+        spec = mapping("grade", spec, _SPEC_KEYS)
+        dist = choice("grade.distribution", spec.get("distribution", "fixed"), ("fixed", "uniform", "choice"))
+        values = _grade_list("grade.values_pct", spec.get("values_pct", ()))
         if dist == "choice" and not values:
             raise ConfigError("grade.values_pct", "needs at least one value for distribution 'choice'")
-        low, high = float(spec.get("low_pct", 0.0)), float(spec.get("high_pct", 0.0))
+        low, high = (_grade(f"grade.{key}", spec.get(key, 0.0)) for key in ("low_pct", "high_pct"))
         if dist == "uniform" and not low <= high:
             raise ConfigError("grade", f"low_pct {low} > high_pct {high}")
-        lanes_raw = spec.get("lanes", "all")
-        lanes = None if lanes_raw == "all" else tuple(str(x) for x in lanes_raw)
         heading = spec.get("uphill_heading_deg")
-        profiles = tuple(
-            (str(k), GradeProfile.from_points(v, f"grade.profiles.{k}"))
-            for k, v in dict(spec.get("profiles", {})).items()
-        )
-        out = GradeSpec(dist, float(spec.get("grade_pct", 0.0)), low, high, values, lanes,
-                        None if heading is None else float(heading), profiles)
-        for x in (out.grade_pct, low, high, *values):
-            if not math.isfinite(x):
-                raise ConfigError("grade", "grades must be finite numbers")
-        return out
+        return GradeSpec(dist, _grade("grade.grade_pct", spec.get("grade_pct", 0.0)), low, high, values,
+                         _lanes(spec.get("lanes", "all")),
+                         None if heading is None else real("grade.uphill_heading_deg", heading, -360.0, 360.0, "deg"),
+                         _profiles(spec.get("profiles", {})))
+
+    def check_edges(self, network: Any) -> None:
+        """ConfigError unless every edge named in ``lanes`` and ``profiles`` is an edge of ``network``."""
+        edges = {f"{a}:{b}" for a, tos in network.graph.items() for b in tos}
+        for key, named in (("grade.lanes", self.lanes or ()), ("grade.profiles", dict(self.profiles))):
+            for edge in named:
+                if edge not in edges:
+                    raise ConfigError(key, f"{show(edge)} is not an edge of this road; edges: {sorted(edges)}")
 
     def extent_pct(self) -> tuple[float, float]:
         """(min, max) grade [%] this spec can produce, for validation against the fitted domain."""
@@ -180,6 +188,7 @@ class GradeSpec:
 
     def build(self, network: Any, grade_pct: float) -> RoadGrade:
         """Profiles for every lane of a highway-env ``RoadNetwork`` given the drawn grade."""
+        self.check_edges(network)
         explicit = dict(self.profiles)
         profiles: dict[LaneIndex, GradeProfile] = {}
         for _from, tos in network.graph.items():
@@ -200,6 +209,40 @@ class GradeSpec:
         return RoadGrade(profiles)
 
 
+def _grade(field: str, value: Any) -> float:
+    return real(field, value, *GRADE_RANGE_PCT, "%")
+
+
+def _grade_list(field: str, value: Any) -> tuple[float, ...]:
+    if not isinstance(value, list | tuple) or len(value) > MAX_CHOICES:
+        raise ConfigError(field, f"must be a list of at most {MAX_CHOICES} grades [%], got {show(value)}")
+    return tuple(_grade(field, x) for x in value)
+
+
+def _edge(field: str, value: Any) -> str:
+    """A road edge ``"from:to"``."""
+    if not isinstance(value, str) or value.count(":") != 1:
+        raise ConfigError(field, f"an edge is 'from:to', got {show(value)}")
+    return value
+
+
+def _lanes(value: Any) -> tuple[str, ...] | None:
+    """Config ``grade.lanes``: ``"all"`` (None) or a list of edges."""
+    if isinstance(value, str) and value == "all":
+        return None
+    if not isinstance(value, list | tuple) or len(value) > MAX_EDGES:
+        raise ConfigError("grade.lanes", f"must be 'all' or a list of at most {MAX_EDGES} edges, got {show(value)}")
+    return tuple(_edge("grade.lanes", x) for x in value)
+
+
+def _profiles(value: Any) -> tuple[tuple[str, GradeProfile], ...]:
+    """Config ``grade.profiles``: ``{"from:to": [[s_m, grade_pct], ...]}``."""
+    if not isinstance(value, Mapping) or len(value) > MAX_EDGES:
+        raise ConfigError("grade.profiles", f"must be a mapping of at most {MAX_EDGES} edges to profiles")
+    return tuple((_edge("grade.profiles", k), GradeProfile.from_points(v, f"grade.profiles.{key_text(k)}"))
+                 for k, v in value.items())
+
+
 def _plane_profile(lane: Any, grade_pct: float, uphill_rad: float) -> GradeProfile:
     """Grade along a lane lying on a plane whose steepest ascent points to ``uphill_rad``."""
     length = float(lane.length)
@@ -207,7 +250,9 @@ def _plane_profile(lane: Any, grade_pct: float, uphill_rad: float) -> GradeProfi
     s = np.linspace(0.0, length, n)
     g = np.array([grade_pct * math.cos(lane.heading_at(si) - uphill_rad) for si in s])
     g = np.round(g, 9)
-    return GradeProfile.from_points(np.column_stack([s, g]).tolist())
+    if np.all(g == g[0]):
+        return GradeProfile.constant(float(g[0]))
+    return GradeProfile(tuple(s.tolist()), tuple(g.tolist()))
 
 
 def grade_colour(grade_pct: float, full_scale_pct: float = 8.0) -> tuple[int, int, int]:

@@ -6,7 +6,7 @@ from typing import Any
 
 from highway_env.envs.highway_env import HighwayEnvFast
 
-from dynamics.errors import ConfigError
+from envs.highway_config import HIGHWAY_SCHEMA
 from envs.limits_env import MaxAccelEnvMixin
 
 
@@ -46,6 +46,8 @@ class MaxAccelHighwayFastEnv(MaxAccelEnvMixin, HighwayEnvFast):
     **Version history**: v0 (maxaccel 0.1.0) first release, based on highway-env 1.12.1.
     """
 
+    CONFIG_SCHEMA = HIGHWAY_SCHEMA
+
     @classmethod
     def default_config(cls) -> dict[str, Any]:
         config = super().default_config()
@@ -63,9 +65,7 @@ class MaxAccelHighwayFastEnv(MaxAccelEnvMixin, HighwayEnvFast):
                 self._bind_traffic(vehicle)
         self._bind_egos()
         speed = self.config.get("ego_initial_speed_mps")
-        if speed is not None:
-            if not 0.0 <= float(speed) <= 40.0:
-                raise ConfigError("ego_initial_speed_mps", f"{speed} is outside [0, 40] m/s")
+        if speed is not None:  # checked by envs.highway_config
             for ego in self.controlled_vehicles:
                 ego.speed = float(speed)
                 if hasattr(ego, "speed_index"):

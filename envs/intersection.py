@@ -8,6 +8,7 @@ import numpy as np
 from highway_env.envs.intersection_env import ConnectedLaneIntersectionEnv
 
 from envs.bounded_vehicle import BoundedIDMVehicle, BoundedLinearVehicle
+from envs.highway_config import INTERSECTION_SCHEMA
 from envs.limits_env import MaxAccelEnvMixin
 
 
@@ -73,6 +74,7 @@ class MaxAccelIntersectionEnv(MaxAccelEnvMixin, ConnectedLaneIntersectionEnv):
         "envs.bounded_vehicle.BoundedLinearVehicle": "envs.intersection.IntersectionLinearVehicle",
     }
     DEFAULT_TRAFFIC_CLASS = "envs.intersection.IntersectionIDMVehicle"
+    CONFIG_SCHEMA = INTERSECTION_SCHEMA
 
     def _make_road(self) -> None:
         super()._make_road()

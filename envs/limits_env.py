@@ -11,18 +11,24 @@ Config keys added (see docs/envs.md):
 ``traffic_mix``          ``{"V1": {"share": .6, "load_kg": [0, 300]}, ...}``
 ``grade``                see :class:`envs.grade.GradeSpec`; drawn once per episode
 ``surface_mu``           peak tyre-road friction coefficient [-]
+
+``configure`` checks the whole config before highway-env sees any of it: highway-env's own keys
+through the env's :attr:`MaxAccelEnvMixin.CONFIG_SCHEMA` (:mod:`envs.highway_config`), these keys
+here, ``other_vehicles_type`` against the env's allow-list (:attr:`MaxAccelEnvMixin.TRAFFIC_CLASSES`).
+``step`` checks the action (:mod:`envs.action_check`) before anything moves.
 """
 
 from __future__ import annotations
 
 import copy
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from highway_env import utils
 
 from dynamics.errors import ConfigError
 from envs.accel_limits import LimitsRegistry
+from envs.action_check import check_action
 from envs.actions import bounded_action_factory
 from envs.bounded_vehicle import BOUNDED_TRAFFIC, BoundedVehicleMixin
 from envs.bounds import FittedUse, VehicleBound, check_fitted_domains, check_mode, check_surface_mu
@@ -34,22 +40,25 @@ from envs.categories import (
     parse_ego,
     parse_traffic_mix,
 )
+from envs.checks import show
 from envs.grade import GradeSpec, draw_grade_overlay
+from envs.highway_config import HighwayConfigSchema
+
+#: the maxaccel config keys of the highway-env family (parsed by :class:`_Parsed` and the traffic check)
+MAXACCEL_KEYS = ("acceleration_limits", "limits_files", "ego", "traffic_mix", "grade", "surface_mu",
+                 "other_vehicles_type")
 
 
 class _Parsed:
     """Validated view of the maxaccel config keys."""
 
-    def __init__(self, config: dict[str, Any], registry: LimitsRegistry | None) -> None:
-        self.mode = check_mode(config.get("acceleration_limits", "realistic"))
-        self.ego: CategoryChoice = parse_ego(config.get("ego", {}))
-        self.mix: CategoryChoice = parse_traffic_mix(config.get("traffic_mix", DEFAULT_TRAFFIC_MIX))
-        self.grade: GradeSpec = GradeSpec.parse(config.get("grade"))
-        self.surface_mu = check_surface_mu(config.get("surface_mu", DEFAULT_SURFACE_MU))
-        files = config.get("limits_files") or {}
-        if not isinstance(files, dict):
-            raise ConfigError("limits_files", "must be a dict {category: path}")
-        self.registry = registry if registry is not None else LimitsRegistry(files)
+    def __init__(self, config: Mapping[str, Any], registry: LimitsRegistry | None) -> None:
+        self.mode = check_mode(config["acceleration_limits"])
+        self.ego: CategoryChoice = parse_ego(config["ego"])
+        self.mix: CategoryChoice = parse_traffic_mix(config["traffic_mix"])
+        self.grade: GradeSpec = GradeSpec.parse(config["grade"])
+        self.surface_mu = check_surface_mu(config["surface_mu"])
+        self.registry = registry if registry is not None else LimitsRegistry(config["limits_files"])
         if self.mode == "realistic":
             self._check_domains()
 
@@ -67,6 +76,8 @@ class MaxAccelEnvMixin:
     #: highway-env traffic class path -> our bounded class path for this env
     TRAFFIC_CLASSES: dict[str, str] = BOUNDED_TRAFFIC
     DEFAULT_TRAFFIC_CLASS = "envs.bounded_vehicle.BoundedIDMVehicle"
+    #: highway-env's config keys of this env and their checks
+    CONFIG_SCHEMA: HighwayConfigSchema
 
     config: dict[str, Any]
     road: Any
@@ -96,26 +107,31 @@ class MaxAccelEnvMixin:
         return config
 
     # ---------------------------------------------------------------- configuration
-    def configure(self, config: dict[str, Any] | None) -> None:
-        candidate = dict(self.config)
-        candidate.update(config or {})
-        traffic = self.TRAFFIC_CLASSES.get(candidate["other_vehicles_type"], candidate["other_vehicles_type"])
-        try:
-            traffic_cls = utils.class_from_path(traffic)
-        except (ImportError, AttributeError, ValueError):
-            raise ConfigError("other_vehicles_type", f"cannot import {traffic!r}") from None
-        if not (isinstance(traffic_cls, type) and issubclass(traffic_cls, BoundedVehicleMixin)):
-            raise ConfigError(
-                "other_vehicles_type",
-                f"{traffic!r} is not a bounded vehicle class; "
-                f"use one of {sorted(self.TRAFFIC_CLASSES.values())}",
-            )
+    def configure(self, config: Mapping[str, Any] | None) -> None:
+        """Check ``config`` in full (ConfigError, nothing changed), then apply it."""
+        update = {} if config is None else config
+        if not isinstance(update, Mapping):
+            raise ConfigError("config", f"must be a mapping of config keys, got {show(update)}")
+        candidate = {**self.config, **update}
+        self.CONFIG_SCHEMA.check(candidate, MAXACCEL_KEYS)
+        traffic = self._traffic_class(candidate["other_vehicles_type"])
         previous = getattr(self, "_mx", None)
-        same_files = previous is not None and candidate.get("limits_files") == self.config.get("limits_files")
-        parsed = _Parsed(candidate, previous.registry if same_files and previous is not None else None)
-        super().configure(config)  # type: ignore[misc]
+        keep_registry = previous is not None and "limits_files" not in update
+        parsed = _Parsed(candidate, previous.registry if keep_registry and previous is not None else None)
+        road = getattr(self, "road", None)
+        if road is not None:
+            parsed.grade.check_edges(road.network)
+        super().configure(update)  # type: ignore[misc]
         self.config["other_vehicles_type"] = traffic
         self._mx = parsed
+
+    def _traffic_class(self, value: Any) -> str:
+        """Config ``other_vehicles_type``: a path on this env's allow-list (:attr:`TRAFFIC_CLASSES`, both
+        sides) as the path of our bounded class. Nothing is imported by a name from the config."""
+        allowed = {**{path: path for path in self.TRAFFIC_CLASSES.values()}, **self.TRAFFIC_CLASSES}
+        if not isinstance(value, str) or value not in allowed:
+            raise ConfigError("other_vehicles_type", f"{show(value)} is not one of {sorted(allowed)}")
+        return allowed[value]
 
     def set_limits(
         self,
@@ -149,6 +165,11 @@ class MaxAccelEnvMixin:
     def acceleration_limits(self) -> str:
         """The active mode, ``"stock"`` or ``"realistic"``."""
         return self._mx.mode
+
+    def step(self, action: Any) -> Any:
+        """highway-env's step, once the action is known to lie in the action space (:mod:`envs.action_check`)."""
+        check_action(self.action_space, action)
+        return super().step(action)  # type: ignore[misc]
 
     def define_spaces(self) -> None:
         super().define_spaces()  # type: ignore[misc]

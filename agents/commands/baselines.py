@@ -75,29 +75,41 @@ def format_markdown(rows: Iterable[Mapping[str, Any]]) -> str:
 
 
 def _parse_config(text: str) -> dict[str, Any]:
-    """``--config``: a JSON object of env config overrides."""
+    """``--config``: a JSON object of env config overrides (``dynamics.files.parse_json``: no NaN, bounded nesting)."""
     from dynamics.errors import ConfigError
+    from dynamics.files import parse_json
 
-    try:
-        config = json.loads(text)
-    except json.JSONDecodeError:
-        raise ConfigError("--config", "is not valid JSON") from None
+    config = parse_json(text, "--config")
     if not isinstance(config, dict):
         raise ConfigError("--config", "must be a JSON object")
     return config
 
 
-def run(args: argparse.Namespace) -> int:
+def _check(args: argparse.Namespace) -> dict[str, Any]:
+    """Every flag checked before the first episode; returns the env config overrides."""
     from agents.baselines import BASELINES
-    from agents.evaluate import to_json
+    from agents.checks import Choice, Integer
+    from agents.commands.evaluate import EPISODES_MAX, check_seeds
     from dynamics.errors import ConfigError
+    from dynamics.files import check_output_path
+    from envs.bounds import MODES
 
-    if args.episodes < 1:
-        raise ConfigError("--episodes", "must be positive")
+    args.episodes = Integer(1, EPISODES_MAX)(args.episodes, "--episodes")
+    check_seeds([args.seed], args.episodes, "--seed")
     for name in args.baselines:
         if name not in BASELINES:
-            raise ConfigError("--baselines", f"unknown baseline {name!r}; one of {sorted(BASELINES)}")
-    config = _parse_config(args.config)
+            raise ConfigError("--baselines", f"unknown baseline {name[:40]!r}; one of {sorted(BASELINES)}")
+    for mode in args.limits:
+        Choice(MODES)(mode, "--limits")
+    if args.output is not None:
+        check_output_path(args.output, "--output")
+    return _parse_config(args.config)
+
+
+def run(args: argparse.Namespace) -> int:
+    from agents.evaluate import to_json
+
+    config = _check(args)
     rows = evaluate_baselines(args.baselines, config, args.episodes, args.seed, args.limits)
     if args.json:
         print(to_json(rows))

@@ -11,6 +11,11 @@ from typing import Any
 
 HELP = "evaluate a trained or shipped policy, or a baseline, on seeded episodes (table, or JSON with --json)"
 
+#: engineering bound: episodes per evaluation seed (the experiment uses 100; 10⁶ departures are days of CPU)
+EPISODES_MAX = 1_000_000
+#: engineering bound: evaluation seeds per call (the experiment uses 1)
+SEEDS_MAX = 1000
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model", required=True, help="shipped:NAME, a run folder, a model .zip or baseline:NAME")
@@ -21,43 +26,52 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[1000], help="evaluation seeds (s → s, s+1, …)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--per-episode", action="store_true", help="include every episode in the JSON")
+    parser.add_argument("--allow-pickle", action="store_true",
+                        help="also load a stable-baselines3 zip and pickles (older run folders): they can run code, "
+                        "so only for files you trust")
 
 
 def read_env_config(path: Path) -> tuple[str | None, dict[str, Any]]:
     """``env_id`` and ``env_kwargs`` from an env-config YAML (a bare ``config:`` mapping works too)."""
-    import yaml
+    from agents.checks import check_keys
+    from agents.env_ids import check_env_id, check_env_kwargs
+    from dynamics.errors import ConfigError
+    from dynamics.files import load_yaml
 
+    where = f"--env-config {path.name}"
+    raw = load_yaml(path, "--env-config")
+    data = check_keys(raw if raw is not None else {}, ("env_id", "env_kwargs", "config"), where)
+    kwargs = check_env_kwargs(data.get("env_kwargs"), f"{where}: env_kwargs")
+    if data.get("config") is not None:
+        if "config" in kwargs:
+            raise ConfigError(where, "give config or env_kwargs.config, not both")
+        kwargs = check_env_kwargs({**kwargs, "config": data["config"]}, where)
+    env_id = None if data.get("env_id") is None else check_env_id(data["env_id"], f"{where}: env_id")
+    return env_id, kwargs
+
+
+def check_seeds(seeds: list[int], episodes: int, field: str) -> list[int]:
+    """Evaluation seeds: at most :data:`SEEDS_MAX`, each with ``seed + episodes − 1`` a valid seed."""
+    from agents.checks import SEED_MAX, Integer
     from dynamics.errors import ConfigError
 
-    if not path.is_file():
-        raise ConfigError("--env-config", f"no such file {str(path)!r}")
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError:
-        raise ConfigError(str(path), "invalid YAML") from None
-    if not isinstance(data, dict):
-        raise ConfigError(str(path), "must be a YAML mapping")
-    unknown = set(data) - {"env_id", "env_kwargs", "config"}
-    if unknown:
-        raise ConfigError(f"{path}: {sorted(unknown)[0]}", "unknown key; allowed: env_id, env_kwargs, config")
-    kwargs = dict(data.get("env_kwargs") or {})
-    if "config" in data:
-        kwargs["config"] = data["config"]
-    return data.get("env_id"), kwargs
+    if len(seeds) > SEEDS_MAX:
+        raise ConfigError(field, f"at most {SEEDS_MAX} seeds")
+    return [Integer(0, SEED_MAX - episodes + 1)(s, field) for s in seeds]
 
 
 def run(args: argparse.Namespace) -> int:
+    from agents.checks import Integer
     from agents.evaluate import evaluate_policy, format_table, to_json
-    from dynamics.errors import ConfigError
 
-    if args.episodes < 1:
-        raise ConfigError("--episodes", "must be positive")
+    episodes = Integer(1, EPISODES_MAX)(args.episodes, "--episodes")
+    seeds = check_seeds(args.seeds, episodes, "--seeds")
     env_id, kwargs = (None, None) if args.env_config is None else read_env_config(args.env_config)
-    summary = evaluate_policy(args.model, env_id, kwargs, seeds=args.seeds, episodes=args.episodes,
-                              progress=not args.json, per_episode=args.per_episode)
+    summary = evaluate_policy(args.model, env_id, kwargs, seeds=seeds, episodes=episodes,
+                              progress=not args.json, per_episode=args.per_episode, allow_pickle=args.allow_pickle)
     if args.json:
         print(to_json(summary))
     else:
-        print(f"policy {args.model} on {summary['env_id']}, seeds {args.seeds} × {args.episodes} episodes")
+        print(f"policy {args.model} on {summary['env_id']}, seeds {seeds} × {episodes} episodes")
         print(format_table(summary))
     return 0

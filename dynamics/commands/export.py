@@ -11,7 +11,7 @@ HELP = "export the simulation database (runs, samples) to CSV or Parquet"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--db", required=True, help="SQLite database file")
     parser.add_argument("--format", choices=("csv", "parquet"), default="csv")
-    parser.add_argument("--out", default=None, help="output directory (default: beside the database)")
+    parser.add_argument("--out", default=None, help="output folder (default: beside the database)")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -26,12 +26,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from dynamics.errors import ConfigError
-    from dynamics.export.sumo import edge_vtype_map, make_vtypes, routes_xml, slope_classes
+    from dynamics.export.sumo import check_sigma, edge_vtype_map, make_vtypes, routes_xml, slope_classes
+    from dynamics.files import check_output_path
     from dynamics.limits import load_limits
 
     out = Path(args.out)
     if not out.name.endswith(".xml"):
         raise ConfigError("out", f"{out} should be a SUMO routes file (*.rou.xml)")
+    check_sigma(args.sigma)
+    check_output_path(out, "--out")
+    csv_path = out.with_name(out.name.removesuffix(".xml").removesuffix(".rou") + ".edge_types.csv")
+    if args.net:
+        check_output_path(csv_path, "--net")
     limits = load_limits(args.category)
     if limits.domain("load_kg")[0] == float("-inf"):
         print(f"note: {limits.category} was fitted at a fixed load; --load-kg {args.load_kg:g} is recorded only",
@@ -41,15 +47,14 @@ def run(args: argparse.Namespace) -> int:
     stamp = dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
     comment = (f"maxaccel export-sumo {' '.join(sys.argv[2:]) if len(sys.argv) > 2 else ''} ({stamp}); "
                "needs SUMO >= 1.23; the profile ignores edge slope: one vType per slope class")
+    mapping = edge_vtype_map(args.net, vtypes) if args.net else None  # a bad network: nothing is written
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(routes_xml(vtypes, args.sigma, comment=comment))
     for vt in vtypes:
         p = vt.profile
         print(f"{vt.type_id}: {len(p.speeds_mps)} points, maxSpeed {p.max_speed_mps:g} m/s, "
               f"table error <= {p.max_interp_error_mps2:.4f} m/s²")
-    if args.net:
-        mapping = edge_vtype_map(args.net, vtypes)
-        csv_path = out.with_name(out.name.removesuffix(".xml").removesuffix(".rou") + ".edge_types.csv")
+    if mapping is not None:
         csv_path.write_text("edge_id,vtype_id\n" + "".join(f"{e},{t}\n" for e, t in sorted(mapping.items())))
         print(csv_path)
     print(out)

@@ -15,18 +15,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     slope.add_argument("--slope-deg", type=float, default=None, help="one slope class at this slope [deg]")
     slope.add_argument("--slope-bins", type=float, nargs="+", default=None, metavar="DEG",
                        help="ascending slope-class edges [deg] (midpoint slope per class)")
-    parser.add_argument("--step-kmh", type=float, default=5.0, help="speed grid step [km/h]")
+    parser.add_argument("--step-kmh", type=float, default=5.0, help="speed grid step [km/h], 0.1…50")
     parser.add_argument("--out", required=True, help="output .csv")
 
 
 def run(args: argparse.Namespace) -> int:
     from dynamics.export.sumo import slope_classes
     from dynamics.export.vissim import functions_csv, make_functions
+    from dynamics.files import check_output_path
     from dynamics.limits import load_limits
 
+    out = check_output_path(Path(args.out), "--out")
     limits = load_limits(args.category)
     functions = make_functions(limits, args.load_kg, slope_classes(args.slope_deg, args.slope_bins), args.step_kmh)
-    out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(functions_csv(functions))
     for f in functions:

@@ -68,7 +68,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--style", default="contour", choices=("contour", "surface"),
                         help="Figs. 6-8: filled contour (default) or 3-D surface as in the paper")
     parser.add_argument("--dpi", type=int, default=110, help="PNG resolution [dots per inch] (default 110)")
-    parser.add_argument("--integrator", default="compiled", help="integrator of the direct simulations")
+    from dynamics.sim.integrate import INTEGRATORS
+
+    parser.add_argument("--integrator", default="compiled", choices=INTEGRATORS,
+                        help="integrator of the direct simulations")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar while simulating")
 
 
@@ -104,21 +107,25 @@ _AV_TITLES = {
 
 
 def run(args: argparse.Namespace) -> int:
+    from dynamics.files import check_output_path
+
     figures = parse_figures(args.figure)
     if args.dpi < 30 or args.dpi > 600:
         raise ConfigError("--dpi", f"must be within 30..600, got {args.dpi}")
-    conn = None
-    if args.db is not None:
-        from dynamics.sweep.database import connect
+    for fig_no in figures:  # the folder is made on writing; every file in it must be writable
+        check_output_path(args.out_dir / FILENAMES[fig_no], "--out-dir")
 
-        conn = connect(args.db, create=False)
-    try:
-        written = make_figures(figures, args.out_dir, conn=conn, db_name=str(args.db), model=args.model,
-                               style=args.style, dpi=args.dpi, integrator=args.integrator,
-                               progress=not args.no_progress)
-    finally:
-        if conn is not None:
-            conn.close()
+    def draw(conn: sqlite3.Connection | None) -> list[Path]:
+        return make_figures(figures, args.out_dir, conn=conn, db_name=str(args.db), model=args.model,
+                            style=args.style, dpi=args.dpi, integrator=args.integrator, progress=not args.no_progress)
+
+    if args.db is None:
+        written = draw(None)
+    else:
+        from dynamics.sweep.database import opened
+
+        with opened(args.db) as conn:
+            written = draw(conn)
     for path in written:
         print(path)
     return 0

@@ -61,22 +61,37 @@ def csv_path(out: Path, name: str, many: bool) -> Path:
     return out.with_name(f"{out.stem}_{name}{out.suffix or '.csv'}") if many else out
 
 
+def output_paths(args: argparse.Namespace, names: list[str]) -> list[Path]:
+    """The CSV files of ``--out`` (one per vehicle) and the ``--plot`` PNG, checked writable before any run."""
+    from dynamics.files import check_output_path
+
+    paths = [csv_path(args.out, name, len(names) > 1) for name in names] if args.out is not None else []
+    if len(set(paths)) < len(paths):
+        raise ConfigError("--out", f"two vehicles share a name ({', '.join(names)}): their CSV files would collide")
+    for path in paths:
+        check_output_path(path, "--out")
+    if args.plot is not None:
+        check_output_path(args.plot, "--plot")
+    return paths
+
+
 def run(args: argparse.Namespace) -> int:
-    from dynamics.sim.manoeuvre import simulate_speed_up
+    from dynamics.sim.manoeuvre import MAX_ENERGY_RESIDUAL_REL, simulate_speed_up
     from dynamics.vehicle.loader import expand_vehicle_args, load_vehicle
 
     slope = slope_from_args(args.slope_deg, args.grade_pct)
     paths = expand_vehicle_args(args.vehicle)
     vehicles = [load_vehicle(p) for p in paths]
+    csv_paths = output_paths(args, [v.name for v in vehicles])
     results = []
-    for vehicle in vehicles:
+    for i, vehicle in enumerate(vehicles):
         result = simulate_speed_up(vehicle, slope_deg=slope, load_kg=args.load_kg, surface=args.surface,
                                    integrator=args.integrator)
         results.append(result)
         if args.json:
             print(json.dumps(result.summary), flush=True)
-        if args.out is not None:
-            write_series_csv(csv_path(args.out, vehicle.name, len(vehicles) > 1), result.series)
+        if csv_paths:
+            write_series_csv(csv_paths[i], result.series)
     if not args.json:
         print_table([r.summary for r in results])
     if args.plot is not None:
@@ -84,7 +99,11 @@ def run(args: argparse.Namespace) -> int:
 
         plot_speed_up(vehicles, results, slope, args.load_kg, args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
-    return 0
+    flagged = [r.summary for r in results if not r.summary["energy_residual_ok"]]
+    for s in flagged:
+        print(f"warning: {s['vehicle']}: energy residual {s['energy_residual_rel']:.3g} exceeds "
+              f"{MAX_ENERGY_RESIDUAL_REL:g}: the run is not physics (docs/validation.md)", file=sys.stderr)
+    return 1 if flagged else 0
 
 
 def write_series_csv(path: Path, series: dict) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import Any
 
 from dynamics.errors import ConfigError
 
@@ -23,25 +24,35 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="grid name in configs/sweeps/ or a YAML path (default: the one named like --vehicle)",
     )
     parser.add_argument(
-        "--workers", type=int, default=None, help="local worker processes (default: all cores)"
+        "--workers", type=int, default=None, help="local worker processes, 1…4 × the cores (default: all cores)"
     )
     parser.add_argument("--backend", choices=("local", "ray"), default="local")
     parser.add_argument("--address", default=None, help="Ray address: auto, HOST:PORT, or omit to start one")
-    parser.add_argument("--limit", type=int, default=None, help="run at most this many new grid points")
+    parser.add_argument("--limit", type=int, default=None, help="run at most this many new grid points (>= 0)")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    parser.add_argument("--simulate", default=None, help=argparse.SUPPRESS)  # module:function, for tests
-    parser.add_argument("--loader", default=None, help=argparse.SUPPRESS)  # module:function, for tests
+    # module:function replacing the simulator / vehicle loader (tests): only the documented
+    # allow-list (dynamics.sweep.runner.ALLOWED_CALLABLES) unless --allow-import is given too
+    parser.add_argument("--simulate", default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--loader", default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--allow-import", action="store_true", help=argparse.SUPPRESS)
 
 
 def run(args: argparse.Namespace) -> int:
+    from dynamics.files import check_output_path
     from dynamics.sweep import runner as sweep
 
-    if args.workers is not None and args.workers < 1:
-        raise ConfigError("workers", "must be >= 1")
+    sweep.check_knobs(args.workers, args.limit)
+    if args.address is not None and args.backend != "ray":
+        raise ConfigError("--address", "applies to --backend ray only")
+    check_output_path(args.db, "db")
     grid = sweep.load_grid(args.grid) if args.grid else sweep.grid_for(args.vehicle)
     vehicle_ref = args.vehicle
     if vehicle_ref.lower() in (grid.category.lower(), grid.name.lower()):
         vehicle_ref = grid.vehicle
+
+    def injected(ref: str | None, flag: str) -> Any:
+        return None if ref is None else sweep.resolve_callable(ref, flag, allow_import=args.allow_import)
+
     report = sweep.run_sweep(
         grid,
         args.db,
@@ -49,8 +60,8 @@ def run(args: argparse.Namespace) -> int:
         workers=args.workers,
         backend=args.backend,
         address=args.address,
-        simulate=sweep.resolve_callable(args.simulate) if args.simulate else None,
-        loader=sweep.resolve_callable(args.loader) if args.loader else None,
+        simulate=injected(args.simulate, "--simulate"),
+        loader=injected(args.loader, "--loader"),
         progress=not args.no_progress,
         limit=args.limit,
     )

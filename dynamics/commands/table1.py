@@ -39,13 +39,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="also compare Eq. 3 (6,1,1) with the beyond-the-paper gear_spline model",
     )
+    from dynamics.commands.fit import add_run_choice
+
+    add_run_choice(parser)
 
 
 #: the model comparison of ``--compare``: (vehicle, Eq. 3 degrees, V3 load state)
 COMPARED_FITS = (("V1", (6, 1, 1), None), ("V2", (6, 1, 1), None), ("V3", (6, 1), "unloaded"), ("V3", (6, 1), "loaded"))
 
 
-def _plot_bounds(conn: Any, table: dict[str, Any], path: str) -> Any:
+def _plot_bounds(conn: Any, table: dict[str, Any], path: str, choice: Any) -> Any:
     """Write the Table 1 bounds figure to ``path``; returns the path written."""
     from pathlib import Path
 
@@ -53,21 +56,21 @@ def _plot_bounds(conn: Any, table: dict[str, Any], path: str) -> Any:
     from dynamics.plots import bounds as plots_bounds
     from dynamics.plots import paper as plots
 
-    inputs = table1_bounds.figure_inputs(conn)
+    inputs = table1_bounds.figure_inputs(conn, choice)
     fig = plots_bounds.figure_bounds(table, inputs["floors"], inputs["examples"])
     return plots.save_figure(fig, Path(path), dpi=110)
 
 
-def _comparison(conn: Any, weighting: str) -> list[dict[str, Any]]:
+def _comparison(conn: Any, weighting: str, choice: Any) -> list[dict[str, Any]]:
     """Rows of the model comparison for every vehicle the database holds."""
-    from dynamics.errors import ConfigError
     from dynamics.fit import table1
+    from dynamics.fit.data import NoRunsError
 
     rows: list[dict[str, Any]] = []
     for label, degrees, state in COMPARED_FITS:
         try:
-            rows += table1.compare_models(conn, label, degrees, state, weighting=weighting)
-        except ConfigError:
+            rows += table1.compare_models(conn, label, degrees, state, weighting=weighting, choice=choice)
+        except NoRunsError:
             continue
     return rows
 
@@ -76,6 +79,8 @@ def _print_text(table: dict[str, Any], comparison: list[dict[str, Any]], bounds:
     """The table, the target checks and the comparison as text."""
     from dynamics.fit import table1
 
+    for label, runs in table["runs"].items():
+        print(f"{label} uses {runs}")
     print(f"objective of the solve (--weighting): {table['weighting']}")
     if bounds:
         print(
@@ -102,21 +107,24 @@ def _print_text(table: dict[str, Any], comparison: list[dict[str, Any]], bounds:
 
 
 def run(args: argparse.Namespace) -> int:
+    from dynamics.commands.fit import run_choice
     from dynamics.errors import ConfigError
+    from dynamics.files import check_output_path
     from dynamics.fit import table1
     from dynamics.sweep import database
 
     if args.plot and args.no_bounds:
         raise ConfigError("--plot", "draws the bounds; it cannot be combined with --no-bounds")
-    conn = database.connect(args.db, create=False)
-    try:
-        table = table1.build_table1(conn, weighting=args.weighting, bounds=not args.no_bounds)
-        written = _plot_bounds(conn, table, args.plot) if args.plot else None
-        comparison = _comparison(conn, args.weighting) if args.compare else []
-    finally:
-        conn.close()
+    if args.plot:
+        check_output_path(args.plot, "--plot")
+    choice = run_choice(args)
+    with database.opened(args.db) as conn:
+        table = table1.build_table1(conn, weighting=args.weighting, bounds=not args.no_bounds, choice=choice)
+        written = _plot_bounds(conn, table, args.plot, choice) if args.plot else None
+        comparison = _comparison(conn, args.weighting, choice) if args.compare else []
     if args.json:
-        out = {"rows": list(table["rows"]), "targets": table["targets"], "weighting": table["weighting"]}
+        out = {"rows": list(table["rows"]), "targets": table["targets"], "weighting": table["weighting"],
+               "runs": table["runs"]}
         if args.compare:
             out["comparison"] = comparison
         print(json.dumps(out, indent=1))

@@ -103,6 +103,13 @@ class SlopeClass:
         return f"s{self.lo_deg:+.1f}_{self.hi_deg:+.1f}"
 
 
+#: most slope classes of one export (one vType or function each)
+MAX_SLOPE_CLASSES = 100
+#: largest SUMO ``decel`` / ``emergencyDecel`` [m/s²]: engineering bound above the 9 m/s² of SUMO's
+#: passenger emergencyDecel default (a tyre reaching μ ≈ 1.5 would need 15 m/s²)
+MAX_DECEL_MPS2 = 15.0
+
+
 def slope_classes(slope_deg: float | None = None, bins_deg: Sequence[float] | None = None) -> tuple[SlopeClass, ...]:
     """One class at ``slope_deg`` [deg], or one class per interval of the ascending bin edges
     ``bins_deg`` [deg] (represented by the interval midpoint). Neither given: one class at 0°."""
@@ -114,6 +121,8 @@ def slope_classes(slope_deg: float | None = None, bins_deg: Sequence[float] | No
             raise ConfigError("slope-deg", f"{s!r} is not a number")
         return (SlopeClass(0, s, s, s),)
     edges = [float(b) for b in bins_deg]
+    if len(edges) > MAX_SLOPE_CLASSES + 1:
+        raise ConfigError("slope-bins", f"{len(edges)} edges give more than {MAX_SLOPE_CLASSES} slope classes")
     pairs = list(zip(edges[:-1], edges[1:], strict=True))
     if len(edges) < 2 or any(not math.isfinite(b) for b in edges) or any(b <= a for a, b in pairs):
         raise ConfigError("slope-bins", f"{list(bins_deg)} must be at least two strictly ascending numbers [deg]")
@@ -234,8 +243,9 @@ def make_vtypes(limits: AccelerationLimits, load_kg: float, classes: Sequence[Sl
                                        f"[{s_lo:g}, {s_hi:g}]° of {limits.category}")
     decel = body.decel_mps2 if decel_mps2 is None else float(decel_mps2)
     emergency = body.emergency_decel_mps2 if emergency_decel_mps2 is None else float(emergency_decel_mps2)
-    if not (decel > 0 and emergency >= decel):
-        raise ConfigError("decel", f"need 0 < decel ({decel:g}) ≤ emergencyDecel ({emergency:g}) [m/s²]")
+    if not (0 < decel <= emergency <= MAX_DECEL_MPS2):
+        raise ConfigError("decel", f"need 0 < decel ({decel:g}) ≤ emergencyDecel ({emergency:g}) ≤ "
+                                   f"{MAX_DECEL_MPS2:g} [m/s²]")
     prefix = id_prefix or f"{limits.category}_m{load_kg:g}"
     source = (f"{limits.meta.get('vehicle', '?')} {limits.meta.get('model_version', '?')} "
               f"basis={limits.meta.get('basis', 'power')} created={limits.meta.get('created_utc', '?')} "
@@ -249,9 +259,17 @@ def _fmt(x: float) -> str:
     return f"{x:.4f}".rstrip("0").rstrip(".") if x != 0 else "0"
 
 
+def check_sigma(sigma: float | None) -> None:
+    """SUMO's Krauss ``sigma`` (driver imperfection) must lie in [0, 1] (SUMO docs, "Car-Following-
+    Models", Krauss: "sigma ... 0 denotes perfect driving", range [0, 1])."""
+    if sigma is not None and not (math.isfinite(sigma) and 0.0 <= sigma <= 1.0):
+        raise ConfigError("--sigma", f"must be a number within 0…1, got {sigma!r}")
+
+
 def vtype_element(vt: SumoVType, sigma: float | None = None) -> str:
     """The ``<vType>`` element of one exported type (SUMO ≥ 1.23). ``sigma`` (Krauss driver
-    imperfection, dimensionless) is written only when given."""
+    imperfection, dimensionless, 0…1) is written only when given."""
+    check_sigma(sigma)
     p = vt.profile
     attrs: dict[str, str] = {
         "id": vt.type_id,
@@ -299,26 +317,36 @@ def routes_xml(vtypes: Sequence[SumoVType], sigma: float | None = None, extra: I
 
 def edge_slopes_from_net(net_path: str | Path) -> dict[str, float]:
     """Mean slope [deg] of every normal edge of a SUMO ``.net.xml`` (first lane's shape: rise over
-    horizontal length; shapes without z count as flat). Internal edges are skipped."""
+    horizontal length; shapes without z count as flat). Internal edges are skipped. A file that is
+    not readable XML, or a shape that is not numbers, is one ConfigError."""
     path = Path(net_path)
     if not path.is_file():
         raise ConfigError("net", f"{path} is not a file")
     out: dict[str, float] = {}
-    for _, elem in ET.iterparse(path, events=("end",)):
-        if elem.tag != "edge":
-            continue
-        if elem.get("function") not in (None, "normal"):
-            elem.clear()
-            continue
-        lane = elem.find("lane")
-        if lane is not None and lane.get("shape"):
-            pts = [tuple(float(c) for c in p.split(",")) for p in lane.get("shape", "").split()]
-            xy = np.array([p[:2] for p in pts])
-            z = np.array([p[2] if len(p) > 2 else 0.0 for p in pts])
-            run = float(np.sum(np.hypot(*np.diff(xy, axis=0).T))) if len(pts) > 1 else 0.0
-            out[elem.get("id", "")] = math.degrees(math.atan2(z[-1] - z[0], run)) if run > 0 else 0.0
-        elem.clear()
+    try:
+        for _, elem in ET.iterparse(path, events=("end",)):
+            if elem.tag == "edge" and elem.get("function") in (None, "normal"):
+                slope = _lane_slope_deg(elem.find("lane"))
+                if slope is not None:
+                    out[elem.get("id", "")] = slope
+            if elem.tag == "edge":
+                elem.clear()
+    except (ET.ParseError, OSError, ValueError) as err:
+        raise ConfigError("net", f"{str(path)!r} is not a readable SUMO network: {str(err).splitlines()[0]}") from None
     return out
+
+
+def _lane_slope_deg(lane: ET.Element | None) -> float | None:
+    """Slope [deg] of a lane's shape ``x,y[,z] x,y[,z] ...`` from its first to its last point."""
+    if lane is None or not lane.get("shape"):
+        return None
+    pts = [tuple(float(c) for c in p.split(",")) for p in lane.get("shape", "").split()]
+    if any(len(p) not in (2, 3) or not all(math.isfinite(c) for c in p) for p in pts):
+        raise ValueError(f"lane shape {lane.get('shape', '')[:40]!r} is not x,y[,z] points")
+    xy = np.array([p[:2] for p in pts])
+    z = np.array([p[2] if len(p) > 2 else 0.0 for p in pts])
+    run = float(np.sum(np.hypot(*np.diff(xy, axis=0).T))) if len(pts) > 1 else 0.0
+    return math.degrees(math.atan2(z[-1] - z[0], run)) if run > 0 else 0.0
 
 
 def edge_vtype_map(net_path: str | Path, vtypes: Sequence[SumoVType]) -> dict[str, str]:

@@ -33,8 +33,10 @@ from dynamics.limits import AccelerationLimits
 #: Vissim's built-in gradient adjustment of maximum acceleration [m/s² per % gradient]
 #: (PTV Vissim 2024 help, "Using acceleration and deceleration functions": −0.1 m/s² per % incline)
 VISSIM_GRADIENT_MPS2_PER_PCT = 0.1
-#: speed grid step of the exported functions [km/h]
+#: speed grid step of the exported functions [km/h], and its range: 0.1 km/h gives ≈ 2000 points
+#: over a 200 km/h domain, 50 km/h still 4 (Vissim's own default functions use ≈ 10 km/h steps)
 DEFAULT_STEP_KMH = 5.0
+STEP_RANGE_KMH = (0.1, 50.0)
 COLUMNS = ("function_no", "name", "category", "load_kg", "slope_lo_deg", "slope_hi_deg", "slope_deg",
            "gradient_pct", "x_kmh", "y_mps2", "ymin_mps2", "ymax_mps2", "a_max_mps2",
            "vissim_rule_from_flat_mps2")
@@ -69,8 +71,9 @@ def make_functions(limits: AccelerationLimits, load_kgs: Sequence[float], classe
     """Functions for every load [kg] × slope class, on a speed grid 0, step_kmh, … up to the end
     of the fitted speed domain. Negative a_max (above the balance speed) is kept: Vissim accepts
     negative values in acceleration functions (decelerations are negative accelerations)."""
-    if not (step_kmh > 0 and math.isfinite(step_kmh)):
-        raise ConfigError("step-kmh", f"{step_kmh!r} must be a positive number")
+    lo, hi = STEP_RANGE_KMH
+    if not (math.isfinite(step_kmh) and lo <= step_kmh <= hi):
+        raise ConfigError("--step-kmh", f"must be a number within {lo:g}…{hi:g} km/h, got {step_kmh!r}")
     v_hi = limits.domain("v_mps")[1]
     l_lo, l_hi = limits.domain("load_kg")
     s_lo, s_hi = limits.domain("slope_deg")
@@ -81,6 +84,8 @@ def make_functions(limits: AccelerationLimits, load_kgs: Sequence[float], classe
     out: list[VissimFunction] = []
     number = first_number
     for load in load_kgs:
+        if not (math.isfinite(load) and load >= 0.0):
+            raise ConfigError("--load-kg", f"{load!r} must be a non-negative number [kg]")
         if math.isfinite(l_lo) and not l_lo <= load <= l_hi:
             raise ConfigError("load-kg", f"{load:g} kg is outside the fitted load domain [{l_lo:g}, {l_hi:g}] kg")
         flat = np.asarray(limits.a_max(v, 0.0, load))

@@ -63,18 +63,21 @@ def _cell(
 Part = tuple[str | None, fit_data.FitData, tuple[str, ...]]
 
 
-def fit_parts(conn: sqlite3.Connection, label: str) -> list[Part]:
+def fit_parts(conn: sqlite3.Connection, label: str, choice: fit_data.RunChoice | None = None) -> list[Part]:
     """The fits making up one vehicle's cell: V1, V2 one 3-D fit; V3 the unloaded and the loaded
-    (v, slope) fits. Raises ConfigError if the database holds no runs for ``label``."""
+    (v, slope) fits, from the one set of runs ``choice`` admits (:func:`dynamics.fit.data.select`).
+    Raises NoRunsError if the database holds no runs for ``label``, ConfigError if it mixes sets."""
     if label == "V3":
         return [
-            (state, fit_data.select(conn, label, load_state=state), ("v_mps", "slope_deg")) for state in V3_LOAD_STATES
+            (state, fit_data.select(conn, label, load_state=state, choice=choice), ("v_mps", "slope_deg"))
+            for state in V3_LOAD_STATES
         ]
-    return [(None, fit_data.select(conn, label), fit.KNOWN_VARIABLES)]
+    return [(None, fit_data.select(conn, label, choice=choice), fit.KNOWN_VARIABLES)]
 
 
 def fit_cell(
-    conn: sqlite3.Connection, label: str, n1: int, n2: int, weighting: str = "relative", bounds: bool = True
+    conn: sqlite3.Connection, label: str, n1: int, n2: int, weighting: str = "relative", bounds: bool = True,
+    choice: fit_data.RunChoice | None = None,
 ) -> dict[str, Any] | None:
     """One Table-1 cell for vehicle ``label`` (V1, V2: 3-D fit; V3: two 2-D fits), or None if the
     database holds no runs for it. ``weighting``: see :func:`dynamics.fit.eq3.fit_power`.
@@ -84,7 +87,11 @@ def fit_cell(
     ``E_floor_pct``, the bound no speed degree n1 can beat whatever n2, n3
     (:func:`dynamics.fit.eq4.speed_degree_floor`)."""
     try:
-        return cell_from_parts(fit_parts(conn, label), n1, n2, weighting, bounds)
+        parts = fit_parts(conn, label, choice)
+    except fit_data.NoRunsError:
+        return None
+    try:
+        return cell_from_parts(parts, n1, n2, weighting, bounds)
     except ConfigError:
         return None
 
@@ -139,18 +146,21 @@ def build_table1(
     labels: tuple[str, ...] = ("V1", "V2", "V3"),
     weighting: str = "relative",
     bounds: bool = True,
+    choice: fit_data.RunChoice | None = None,
 ) -> dict[str, Any]:
     """``{"rows": [{"n1", "n2", "V1": {"E_pct", "N", ..., "paper_E_pct"}, ...}], "targets": {...},
-    "weighting": ...}``; ``weighting`` of the solve, see :func:`dynamics.fit.eq3.fit_power`; ``bounds``
-    adds ``E_min_pct`` and ``E_floor_pct`` to every cell (see :func:`fit_cell`). Each vehicle's
-    samples are read once, and its floors computed once per n1."""
+    "weighting": ..., "runs": {"V1": "<which runs>", ...}}``; ``weighting`` of the solve, see
+    :func:`dynamics.fit.eq3.fit_power`; ``bounds`` adds ``E_min_pct`` and ``E_floor_pct`` to every
+    cell (see :func:`fit_cell`). Each vehicle's samples are read once, and its floors computed once
+    per n1. A vehicle whose runs mix sets (model versions, vehicle parameters) that ``choice`` does
+    not narrow to one is refused (ConfigError)."""
     if weighting not in fit.WEIGHTINGS:
         raise ConfigError("weighting", f"{weighting!r} is not one of {fit.WEIGHTINGS}")
     parts: dict[str, list[Part] | None] = {}
     for label in labels:
         try:
-            parts[label] = fit_parts(conn, label)
-        except ConfigError:
+            parts[label] = fit_parts(conn, label, choice)
+        except fit_data.NoRunsError:
             parts[label] = None
     caches: dict[str, dict[tuple[str | None, int], list[fit_eq4.GroupOptimum]]] = {label: {} for label in labels}
     rows = []
@@ -166,7 +176,8 @@ def build_table1(
                     cell = None
             row[label] = None if cell is None else {**cell, "paper_E_pct": paper[label], "paper_N": PAPER_N[label]}
         rows.append(row)
-    return {"rows": rows, "targets": check_targets(rows, labels), "weighting": weighting}
+    runs = {label: "; ".join(d.describe() for _, d, _ in p) for label, p in parts.items() if p is not None}
+    return {"rows": rows, "targets": check_targets(rows, labels), "weighting": weighting, "runs": runs}
 
 
 def check_targets(rows: list[dict[str, Any]], labels: tuple[str, ...]) -> dict[str, Any]:
@@ -240,12 +251,13 @@ def compare_models(
     load_state: str | None = None,
     v_step_mps: float = 1.0,
     weighting: str = "relative",
+    choice: fit_data.RunChoice | None = None,
 ) -> list[dict[str, Any]]:
     """Eq. 3 at ``degrees`` against the gear_spline model on one vehicle: E, CV E, RMSE, max|err|,
     coefficient count, evaluations/s and the physical-sanity scores. Both models are evaluated
     through their coefficient files (dynamics.limits, with domain clamping), as the environments
     would use them."""
-    d = fit_data.select(conn, label, load_state=load_state)
+    d = fit_data.select(conn, label, load_state=load_state, choice=choice)
     cols = d.columns
     use_load = len(degrees) == 3
     variables = ("v_mps", "slope_deg", "load_kg")[: len(degrees)]

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from dynamics.errors import ConfigError
+from dynamics.fit import data as fit_data
 from dynamics.fit import eq3 as fit
 from dynamics.fit import eq4 as fit_eq4
 from dynamics.fit import table1
@@ -49,11 +49,12 @@ class ExampleRun:
     E_eq3_pct: float
 
 
-def slope_floors(conn: sqlite3.Connection, label: str, n1: int = 6) -> list[SlopeFloors]:
+def slope_floors(conn: sqlite3.Connection, label: str, n1: int = 6,
+                 choice: fit_data.RunChoice | None = None) -> list[SlopeFloors]:
     """Per-slope Eq. 4 floor at speed degree ``n1`` of each fit of ``label`` (V1, V2: one; V3: the
     unloaded and the loaded fit, labelled V3-unloaded and V3-loaded)."""
     out = []
-    for state, d, variables in table1.fit_parts(conn, label):
+    for state, d, variables in table1.fit_parts(conn, label, choice):
         c = d.columns
         optima = fit_eq4.per_group_optima(c, c["a_mps2"], n1, variables[1:])
         slopes = sorted({o.key[0] for o in optima})
@@ -64,18 +65,19 @@ def slope_floors(conn: sqlite3.Connection, label: str, n1: int = 6) -> list[Slop
 
 
 def example_run(
-    conn: sqlite3.Connection, label: str = "V1", slope_deg: float = 0.0, load_kg: float = 0.0, n1: int = 6
+    conn: sqlite3.Connection, label: str = "V1", slope_deg: float = 0.0, load_kg: float = 0.0, n1: int = 6,
+    choice: fit_data.RunChoice | None = None,
 ) -> ExampleRun:
     """The samples of one (slope, load) of ``label`` (V3: of its unloaded fit), its own best
     degree-``n1`` polynomial, and the default Eq. 3 fit (degrees (n1, 1[, 1]), relative weighting)
     over the whole fit."""
-    _, d, variables = table1.fit_parts(conn, label)[0]
+    _, d, variables = table1.fit_parts(conn, label, choice)[0]
     c = d.columns
     sel = fit_eq4.counted(c["a_mps2"]) & np.isclose(c["slope_deg"], slope_deg)
     if "load_kg" in variables:
         sel &= np.isclose(c["load_kg"], load_kg)
     if not sel.any():
-        raise ConfigError("example", f"{label} has no samples at slope {slope_deg:g} deg, load {load_kg:g} kg")
+        raise fit_data.NoRunsError("example", f"{label} has no samples at slope {slope_deg:g} deg, load {load_kg:g} kg")
     degrees = (n1,) + (1,) * (len(variables) - 1)
     eq3 = fit.fit_power(c, c["a_mps2"], degrees, variables, k_folds=0)
     group = {k: v[sel] for k, v in c.items()}
@@ -98,19 +100,19 @@ def example_run(
     )
 
 
-def figure_inputs(conn: sqlite3.Connection) -> dict[str, Any]:
+def figure_inputs(conn: sqlite3.Connection, choice: fit_data.RunChoice | None = None) -> dict[str, Any]:
     """Everything the bounds figure draws besides Table 1: per-slope floors at n1 = 6 for every
     vehicle present, and the V1 example runs at 0° and +6°, unloaded (when V1 is present)."""
     floors = []
     for label in ("V1", "V2", "V3"):
         try:
-            floors.extend(slope_floors(conn, label))
-        except ConfigError:
+            floors.extend(slope_floors(conn, label, choice=choice))
+        except fit_data.NoRunsError:
             continue
     examples = []
     for slope in (0.0, 6.0):
         try:
-            examples.append(example_run(conn, "V1", slope))
-        except ConfigError:
+            examples.append(example_run(conn, "V1", slope, choice=choice))
+        except fit_data.NoRunsError:
             continue
     return {"floors": floors, "examples": examples}

@@ -28,6 +28,13 @@ TOP_SPEED_FRACTION = 0.98
 MAX_SLOPE_DEG = 30.0
 #: peak acceleration is taken from the acceleration averaged over this window [s]
 PEAK_WINDOW_S = 0.1
+#: largest |energy residual| of a run relative to its drive energy: the simulator's runs stay below
+#: 3e-6 with every integrator (docs/validation.md, "Energy residual"); a run beyond this is flagged
+#: (summary ``energy_residual_ok``), and the sweep refuses to store it
+MAX_ENERGY_RESIDUAL_REL = 1e-3
+#: longest speed-up [s] and most integration steps of one run (bounded time and memory)
+MAX_T_S = 3600.0
+MAX_STEPS = 5_000_000
 
 SERIES_KEYS = {
     "t_s": it.O_T, "x_m": it.O_X, "v_mps": it.O_V, "a_mps2": it.O_A, "gear": it.O_GEAR,
@@ -68,6 +75,31 @@ def check_inputs(slope_deg: float, load_kg: float, vehicle: Vehicle) -> None:
         raise ConfigError("load_kg", f"{load_kg:g} kg exceeds the payload limit {vehicle.payload_max_kg:g} kg")
 
 
+def check_stop_rule(t_max_s: float, accel_stop_mps2: float, top_speed_fraction: float) -> None:
+    """Refuse a duration [s] that is not finite or outside (0, MAX_T_S], and stop thresholds that are
+    not finite or negative (a fraction of the top speed above 1 is never reached)."""
+    for name, value, hi in (("t_max_s", t_max_s, MAX_T_S), ("accel_stop_mps2", accel_stop_mps2, 10.0),
+                            ("top_speed_fraction", top_speed_fraction, 1.0)):
+        if not isinstance(value, int | float) or not math.isfinite(value) or not 0 <= value <= hi:
+            raise ConfigError(name, f"must be a finite number within 0…{hi:g}, got {value!r}")
+    if t_max_s <= 0:
+        raise ConfigError("t_max_s", f"must be positive, got {t_max_s!r}")
+
+
+def check_step_count(setup: it.ModelSetup, stop: it.StopRule, opts: it.IntegratorOptions, integrator: str) -> None:
+    """Refuse a run of more than MAX_STEPS fixed steps or records (a tiny or non-finite ``dt_s`` or
+    ``record_dt_s``)."""
+    record = opts.record_dt_s
+    if not (math.isfinite(record) and record > 0) or stop.t_max_s / record > MAX_STEPS:
+        raise ConfigError("record_dt_s", f"a record step of {record!r} s over {stop.t_max_s:g} s exceeds "
+                                         f"{MAX_STEPS} records")
+    if integrator not in ("compiled", "rk4"):
+        return
+    dt = it.fixed_step_s(setup, stop, opts)
+    if not (math.isfinite(dt) and dt > 0) or stop.t_max_s / dt > MAX_STEPS:
+        raise ConfigError("dt_s", f"a step of {dt!r} s over {stop.t_max_s:g} s exceeds {MAX_STEPS} steps")
+
+
 def time_to_speed(t: NDArray[np.float64], v: NDArray[np.float64], v_target: float) -> float | None:
     """First time [s] the speed reaches ``v_target`` [m/s], linearly interpolated; None if never."""
     above = np.flatnonzero(v >= v_target)
@@ -102,6 +134,7 @@ def simulate_speed_up(
     if integrator not in it.INTEGRATORS:
         raise ConfigError("integrator", f"unknown integrator {integrator!r}; one of {', '.join(it.INTEGRATORS)}")
     check_inputs(slope_deg, load_kg, vehicle)
+    check_stop_rule(t_max_s, accel_stop_mps2, top_speed_fraction)
     surf = get_surface(surface)
     opts = options or it.IntegratorOptions()
     wall0 = time.perf_counter()
@@ -116,6 +149,7 @@ def simulate_speed_up(
     stop = it.StopRule(
         t_max_s=t_max_s, v_stop_mps=top_speed_fraction * v_top if v_top > 0 else 0.0, accel_stop_mps2=accel_stop_mps2
     )
+    check_step_count(setup, stop, opts, integrator)
     records, ctrl = it.integrate_speed_up(setup, integrator, stop, opts)
     wall = time.perf_counter() - wall0
     return build_result(records, ctrl, vehicle, slope_deg, load_kg, surface, integrator, v_top, stop, wall)
@@ -148,6 +182,7 @@ def build_result(
     a_smooth = np.convolve(a, np.ones(width) / width, mode="valid") if a.size >= width else a
     e_drive = float(series["e_drive_j"][-1])
     e_balance = (series["e_mech_j"][-1] - series["e_mech_j"][0]) + series["e_loss_j"][-1] + series["e_coupling_j"][-1]
+    residual = float((e_drive - e_balance) / e_drive) if e_drive > 0 else 0.0
     summary: dict[str, Any] = {
         "vehicle": vehicle.name,
         "slope_deg": float(slope_deg),
@@ -163,7 +198,8 @@ def build_result(
         "v_top_steady_kmh": float(v_top * 3.6),
         "t_end_s": float(t[-1]),
         "stop_reason": stop_reason(records, stop),
-        "energy_residual_rel": float((e_drive - e_balance) / e_drive) if e_drive > 0 else 0.0,
+        "energy_residual_rel": residual,
+        "energy_residual_ok": bool(math.isfinite(residual) and abs(residual) <= MAX_ENERGY_RESIDUAL_REL),
         "wall_s": float(wall_s),
         "model_version": model_version(vehicle),
     }

@@ -21,7 +21,8 @@ import hashlib
 import json
 import sqlite3
 import subprocess
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -31,6 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dynamics.errors import ConfigError
+from dynamics.files import check_output_path
 from dynamics.sim.sampling import SampleSet
 
 DB_SCHEMA_VERSION = 1
@@ -120,35 +122,164 @@ class RunRecord:
         return params_sha256(self.params)
 
 
-def connect(path: str | Path, *, create: bool = True) -> sqlite3.Connection:
-    """Open (and if needed create) a database in WAL mode. Raises ConfigError if the file is
-    missing (``create=False``) or is not a maxaccel database."""
-    path = Path(path)
-    if not create and not path.is_file():
-        raise ConfigError("db", f"no database at {str(path)!r}")
-    if create:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    conn = sqlite3.connect(str(path), timeout=60.0, isolation_level=None)
+#: the first 16 bytes of every SQLite 3 file (https://sqlite.org/fileformat.html, "The Database Header")
+SQLITE_MAGIC = b"SQLite format 3\x00"
+#: the columns every table of ours must have
+COLUMNS = {
+    "meta": {"key", "value"},
+    "runs": {"run_id", "vehicle", "category", "params_json", "params_sha256", "slope_deg", "load_kg", "surface",
+             "integrator", "model_version", "code_version", "wall_s", "seed", "summary_json", "n_samples",
+             "created_utc"},
+    "samples": {"run_id", "k", "v_mps", "a_mps2", "t_s", "gear", "traction_limited"},
+}
+#: checks of the stored values, each a query counting the rows that fail it: a byte flipped in a
+#: record can change a value's type or make it absurd without breaking SQLite's page structure
+_VALUE_CHECKS = {
+    "runs with a value of the wrong type": (
+        "SELECT COUNT(*) FROM runs WHERE typeof(run_id) != 'integer' OR typeof(n_samples) != 'integer'"
+        " OR typeof(vehicle) != 'text' OR typeof(category) != 'text' OR typeof(surface) != 'text'"
+        " OR typeof(integrator) != 'text' OR typeof(model_version) != 'text' OR typeof(params_sha256) != 'text'"
+        " OR typeof(code_version) != 'text' OR typeof(created_utc) != 'text'"
+        " OR typeof(slope_deg) NOT IN ('real', 'integer') OR typeof(load_kg) NOT IN ('real', 'integer')"
+        " OR typeof(wall_s) NOT IN ('real', 'integer') OR NOT json_valid(params_json) OR NOT json_valid(summary_json)"
+    ),
+    "runs with an impossible slope, load or wall time": (
+        "SELECT COUNT(*) FROM runs WHERE abs(slope_deg) > 90 OR load_kg < 0 OR load_kg > 1e6"
+        " OR wall_s < 0 OR wall_s > 1e7 OR n_samples < 0"
+    ),
+    "samples with a value of the wrong type": (
+        "SELECT COUNT(*) FROM samples WHERE typeof(run_id) != 'integer' OR typeof(k) != 'integer'"
+        " OR typeof(gear) != 'integer' OR typeof(traction_limited) != 'integer'"
+        " OR typeof(v_mps) NOT IN ('real', 'integer') OR typeof(a_mps2) NOT IN ('real', 'integer')"
+        " OR typeof(t_s) NOT IN ('real', 'integer')"
+    ),
+    "samples with an impossible speed, acceleration, time or gear": (
+        "SELECT COUNT(*) FROM samples WHERE v_mps < 0 OR v_mps > 1000 OR abs(a_mps2) > 1000 OR t_s < 0"
+        " OR t_s > 1e6 OR gear < 0 OR gear > 100 OR traction_limited NOT IN (0, 1)"
+    ),
+    "runs whose sample count does not match their samples": (
+        "SELECT COUNT(*) FROM runs r WHERE r.n_samples != (SELECT COUNT(*) FROM samples s WHERE s.run_id = r.run_id)"
+    ),
+    "samples of no run": "SELECT COUNT(*) FROM samples WHERE run_id NOT IN (SELECT run_id FROM runs)",
+}
+
+
+def _damaged(path: Path, what: str) -> ConfigError:
+    return ConfigError("db", f"{str(path)!r} is a damaged maxaccel database ({what}); nothing was changed")
+
+
+def _check_tables(conn: sqlite3.Connection, path: Path) -> None:
+    """Refuse a SQLite file without our meta table (not ours) and one of ours with a table or column
+    missing, a page that SQLite cannot read, or stored values no run of ours writes (damaged)."""
+    tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+    if "meta" not in tables:
+        raise ConfigError("db", f"{str(path)!r} is a SQLite file but not a maxaccel database (no meta table); "
+                                "refusing to change it")
+    row = conn.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()
+    if row is None or str(row[0]) != str(DB_SCHEMA_VERSION):
+        raise ConfigError("db", f"{str(path)!r} has schema version {row and row[0]!r}, expected {DB_SCHEMA_VERSION}")
+    for table, columns in COLUMNS.items():
+        if table not in tables:
+            raise _damaged(path, f"table {table} is missing")
+        have = {r[1] for r in conn.execute(f"PRAGMA table_info({table})")}
+        if not columns <= have:
+            raise _damaged(path, f"table {table} lacks column {sorted(columns - have)[0]}")
+    problems = [str(r[0]) for r in conn.execute("PRAGMA quick_check(1)")]
+    if problems != ["ok"]:
+        raise _damaged(path, problems[0].replace("\n", " "))
+    for what, sql in _VALUE_CHECKS.items():
+        count = int(conn.execute(sql).fetchone()[0])
+        if count:
+            raise _damaged(path, f"{count} {what}")
+    # every text of the runs must decode as UTF-8 (fetching raises sqlite3.OperationalError otherwise)
+    for _ in conn.execute("SELECT vehicle, category, params_json, params_sha256, surface, integrator, model_version,"
+                          " code_version, summary_json, created_utc FROM runs"):
+        pass
+
+
+def _open_existing(path: Path) -> sqlite3.Connection:
+    """A connection to the existing file ``path`` after :func:`_check_tables` passed. Until then only
+    reads are issued: a foreign or damaged file is refused exactly as it was found."""
+    with path.open("rb") as fh:
+        head = fh.read(len(SQLITE_MAGIC))
+    if head != SQLITE_MAGIC:
+        raise ConfigError("db", f"{str(path)!r} is not a SQLite database; refusing to change it")
     try:
-        conn.execute("PRAGMA journal_mode=WAL")
-        conn.execute("PRAGMA synchronous=NORMAL")
-        conn.execute("PRAGMA foreign_keys=ON")
-        if create:
-            conn.executescript(_SCHEMA)
-            conn.execute(
-                "INSERT OR IGNORE INTO meta(key, value) VALUES ('schema_version', ?)",
-                (str(DB_SCHEMA_VERSION),),
-            )
-        row = conn.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
+        conn = sqlite3.connect(str(path), timeout=60.0, isolation_level=None)
+    except sqlite3.Error as err:
+        raise ConfigError("db", f"cannot open {str(path)!r}: {err}") from None
+    try:
+        _check_tables(conn, path)
+    except (sqlite3.DatabaseError, UnicodeDecodeError) as err:  # a damaged schema text is not UTF-8
+        conn.close()
+        raise _damaged(path, str(err).splitlines()[0] if str(err) else type(err).__name__) from None
+    except BaseException:
+        conn.close()
+        raise
+    return conn
+
+
+def _create(path: Path) -> sqlite3.Connection:
+    """Create our tables in the new (absent or empty) file ``path``, in one transaction, so that a
+    concurrent sweep sees either no tables or all of them."""
+    try:
+        conn = sqlite3.connect(str(path), timeout=60.0, isolation_level=None)
+    except sqlite3.Error as err:
+        raise ConfigError("db", f"cannot create {str(path)!r}: {err}") from None
+    try:
+        conn.execute("BEGIN IMMEDIATE")
+        for statement in _SCHEMA.split(";"):
+            if statement.strip():
+                conn.execute(statement)
+        conn.execute("INSERT OR IGNORE INTO meta(key, value) VALUES ('schema_version', ?)", (str(DB_SCHEMA_VERSION),))
+        conn.execute("COMMIT")
     except sqlite3.DatabaseError as err:
         conn.close()
-        raise ConfigError("db", f"{str(path)!r} is not a maxaccel database ({err})") from None
-    if row is None or int(row[0]) != DB_SCHEMA_VERSION:
-        conn.close()
-        raise ConfigError(
-            "db", f"{str(path)!r} has schema version {row and row[0]!r}, expected {DB_SCHEMA_VERSION}"
-        )
+        raise ConfigError("db", f"cannot create {str(path)!r}: {err}") from None
     return conn
+
+
+def connect(path: str | Path, *, create: bool = True) -> sqlite3.Connection:
+    """Open a maxaccel database; with ``create`` (the sweep) make it if the file is absent or empty,
+    switch it to WAL and enable foreign keys.
+
+    Raises ConfigError, and changes nothing, if the path cannot be written (``create``), the file is
+    missing (``create=False``), is not a SQLite file, is a SQLite file of someone else's (no ``meta``
+    table), or is one of ours that is damaged (see :func:`_check_tables`)."""
+    path = Path(path)
+    if create:
+        check_output_path(path, "db")
+    elif not path.is_file():
+        raise ConfigError("db", f"no database at {str(path)!r}")
+    new = not path.exists() or path.stat().st_size == 0
+    if new and not create:
+        raise ConfigError("db", f"{str(path)!r} is an empty file, not a maxaccel database")
+    if new:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    conn = _create(path) if new else _open_existing(path)
+    if create:
+        try:
+            conn.execute("PRAGMA journal_mode=WAL")
+            conn.execute("PRAGMA synchronous=NORMAL")
+            conn.execute("PRAGMA foreign_keys=ON")
+        except sqlite3.DatabaseError as err:
+            conn.close()
+            raise ConfigError("db", f"cannot write {str(path)!r}: {err}") from None
+    return conn
+
+
+@contextmanager
+def opened(path: str | Path, *, create: bool = False) -> Iterator[sqlite3.Connection]:
+    """:func:`connect`, closed on exit; an SQLite error while the body reads or writes (a damaged
+    page found late, text that is not UTF-8, a lock held too long) becomes one ConfigError."""
+    conn = connect(path, create=create)
+    try:
+        yield conn
+    except (sqlite3.Error, UnicodeDecodeError) as err:
+        raise ConfigError("db", f"{str(path)!r}: {str(err).splitlines()[0] if str(err) else type(err).__name__}"
+                                " (damaged or locked database)") from None
+    finally:
+        conn.close()
 
 
 def finished_keys(conn: sqlite3.Connection, vehicle: str, model_version: str) -> set[str]:

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from dynamics.errors import ConfigError
+from dynamics.files import check_output_path
 from dynamics.sweep import database
 
 
@@ -41,23 +42,17 @@ def _write_parquet(path: Path, columns: dict[str, list[Any]]) -> None:
 
 
 def export_db(db_path: str | Path, out_dir: str | Path, fmt: str = "csv") -> list[Path]:
-    """Write runs and samples of ``db_path`` into ``out_dir`` as ``fmt`` (csv|parquet).
-    Returns the written paths."""
+    """Write runs and samples of ``db_path`` into ``out_dir`` as ``fmt`` (csv|parquet), after checking
+    that both files can be written. Returns the written paths."""
     if fmt not in ("csv", "parquet"):
         raise ConfigError("format", f"{fmt!r} is not one of csv, parquet")
-    conn = database.connect(db_path, create=False)
-    try:
+    stem = Path(db_path).stem
+    paths = [check_output_path(Path(out_dir) / f"{stem}_{name}.{fmt}", "--out") for name in ("runs", "samples")]
+    with database.opened(db_path) as conn:
         runs = _run_columns(database.query_runs(conn))
         samples = _sample_columns(conn)
-    finally:
-        conn.close()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    stem = Path(db_path).stem
+    Path(out_dir).mkdir(parents=True, exist_ok=True)
     writer = _write_csv if fmt == "csv" else _write_parquet
-    paths = []
-    for name, cols in (("runs", runs), ("samples", samples)):
-        path = out / f"{stem}_{name}.{fmt}"
+    for path, cols in zip(paths, (runs, samples), strict=True):
         writer(path, cols)
-        paths.append(path)
     return paths

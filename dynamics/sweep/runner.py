@@ -24,7 +24,9 @@ from __future__ import annotations
 
 import importlib
 import itertools
+import math
 import os
+import sqlite3
 import time
 import traceback
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -34,13 +36,18 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from dynamics.errors import ConfigError
+from dynamics.files import load_yaml
 from dynamics.sim.sampling import SampleSet, SamplingRule, sample_series
-from dynamics.sweep import database
+from dynamics.sweep import database, lifetime
 
 SWEEP_DIR = Path(__file__).resolve().parents[2] / "configs" / "sweeps"
+#: most values of one grid axis, and most distinct grid points of one grid (our grids have < 400)
+MAX_AXIS_VALUES = 1000
+MAX_GRID_POINTS = 100_000
+#: steepest grid slope [deg]: the simulator's own limit (dynamics.sim.manoeuvre.MAX_SLOPE_DEG)
+MAX_GRID_SLOPE_DEG = 30.0
 
 Simulate = Callable[..., Any]
 Loader = Callable[[str], Any]
@@ -84,15 +91,20 @@ class RunSpec:
     surface: str
     integrator: str
     sampling: SamplingRule = field(default_factory=SamplingRule)
+    #: SHA-256 of the fully resolved vehicle parameters (dynamics.vehicle.params.parameters_sha256)
+    vehicle_sha256: str = ""
 
     def params(self) -> dict[str, Any]:
-        """The parameter set stored (and hashed) in the database."""
+        """The parameter set stored (and hashed) in the database: the grid point, its integrator and
+        sampling rule, and the vehicle's parameter hash, so that a changed spec sheet with the same
+        name never resumes from (or is fitted with) the old one's runs."""
         return {
             "slope_deg": self.slope_deg,
             "load_kg": self.load_kg,
             "surface": self.surface,
             "integrator": self.integrator,
             "sampling": self.sampling.to_dict(),
+            "vehicle_sha256": self.vehicle_sha256,
         }
 
     @property
@@ -126,77 +138,121 @@ def grid_for(vehicle: str) -> SweepGrid:
 
 def _block_from_dict(b: Any, i: int, where: str) -> GridBlock:
     """Block ``i`` of a grid file: surfaces (default dry asphalt) and the slope and load axes."""
+    from dynamics.vehicle.surfaces import get_surface
+
     if not isinstance(b, dict):
         raise ConfigError(f"{where}: blocks[{i}]", "must be a mapping")
+    unknown = set(b) - {"name", "surface", "slope_deg", "load_kg"}
+    if unknown:
+        raise ConfigError(f"{where}: blocks[{i}].{sorted(map(str, unknown))[0]}",
+                          "unknown key; known: name, surface, slope_deg, load_kg")
     surfaces = b.get("surface", ["dry_asphalt"])
-    surfaces = [surfaces] if isinstance(surfaces, str) else list(surfaces)
+    surfaces = [surfaces] if isinstance(surfaces, str) else surfaces
+    if not isinstance(surfaces, list) or not surfaces or not all(isinstance(x, str) for x in surfaces):
+        raise ConfigError(f"{where}: blocks[{i}].surface", "must be a surface name or a non-empty list of them")
+    for name in surfaces:
+        get_surface(name)
     for axis in ("slope_deg", "load_kg"):
         if axis not in b:
             raise ConfigError(f"{where}: blocks[{i}].{axis}", "missing")
-    return GridBlock(str(b.get("name", f"block{i}")), tuple(str(s) for s in surfaces), b["slope_deg"], b["load_kg"])
+    return GridBlock(str(b.get("name", f"block{i}")), tuple(surfaces), b["slope_deg"], b["load_kg"])
+
+
+def _text(data: Mapping[str, Any], key: str, where: str, default: str | None = None) -> str:
+    """A short text field of a grid file (a number is taken as its text, e.g. ``category: 1``)."""
+    value = data.get(key, default)
+    if value is None:
+        raise ConfigError(f"{where}: {key}", "missing")
+    if isinstance(value, bool) or not isinstance(value, str | int | float) or not 0 < len(str(value)) <= 200:
+        raise ConfigError(f"{where}: {key}", f"must be a short text, got {str(value)[:40]!r}")
+    return str(value)
 
 
 def load_grid(name_or_path: str) -> SweepGrid:
-    """Parse and validate a grid file. Raises ConfigError."""
+    """Parse and validate a grid file (UTF-8 YAML without duplicate keys). Raises ConfigError."""
+    from dynamics.sim.integrate import INTEGRATORS
+
     path = find_grid(name_or_path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        raise ConfigError(str(path), f"unreadable YAML: {err}") from None
+    data = load_yaml(path, "grid")
+    where = path.name
     if not isinstance(data, dict):
-        raise ConfigError(str(path), "must be a mapping")
-    for key in ("category", "vehicle", "blocks"):
-        if key not in data:
-            raise ConfigError(f"{path.name}: {key}", "missing")
-    blocks = [_block_from_dict(b, i, path.name) for i, b in enumerate(data["blocks"] or [])]
-    if not blocks:
-        raise ConfigError(f"{path.name}: blocks", "empty")
+        raise ConfigError(where, "must be a mapping")
+    unknown = set(data) - {"name", "category", "vehicle", "integrator", "sampling", "blocks"}
+    if unknown:
+        raise ConfigError(f"{where}: {sorted(map(str, unknown))[0]}",
+                          "unknown key; known: name, category, vehicle, integrator, sampling, blocks")
+    blocks_data = data.get("blocks")
+    if not isinstance(blocks_data, list) or not blocks_data:
+        raise ConfigError(f"{where}: blocks", "must be a non-empty list of blocks")
+    sampling = data.get("sampling")
+    if sampling is not None and not isinstance(sampling, dict):
+        raise ConfigError(f"{where}: sampling", "must be a mapping")
+    integrator = _text(data, "integrator", where, "compiled")
+    if integrator not in INTEGRATORS:
+        raise ConfigError(f"{where}: integrator", f"{integrator!r} is not one of {', '.join(INTEGRATORS)}")
     grid = SweepGrid(
-        name=str(data.get("name", path.stem)),
-        category=str(data["category"]),
-        vehicle=str(data["vehicle"]),
-        integrator=str(data.get("integrator", "compiled")),
-        sampling=SamplingRule.from_dict(data.get("sampling")),
-        blocks=tuple(blocks),
+        name=_text(data, "name", where, path.stem),
+        category=_text(data, "category", where),
+        vehicle=_text(data, "vehicle", where),
+        integrator=integrator,
+        sampling=SamplingRule.from_dict(sampling),
+        blocks=tuple(_block_from_dict(b, i, where) for i, b in enumerate(blocks_data)),
         path=str(path),
     )
-    for blk in grid.blocks:  # validate axes early (payload resolved later)
-        _axis_values(blk.slope_deg, f"{path.name}: {blk.name}.slope_deg", payload_kg=1.0)
-        _axis_values(blk.load_kg, f"{path.name}: {blk.name}.load_kg", payload_kg=1.0)
+    expand_grid(grid, payload_max_kg=1.0, check_loads=False)  # axes, slopes and size, before any run
     return grid
 
 
 def _number(value: Any, where: str, payload_kg: float) -> float:
     if isinstance(value, str) and value.strip().lower() == "payload":
         return float(payload_kg)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(where, f"{str(value)[:40]!r} is not a number (or 'payload')")
     try:
         out = float(value)
-    except (TypeError, ValueError):
-        raise ConfigError(where, f"{value!r} is not a number (or 'payload')") from None
-    if not np.isfinite(out):
+    except OverflowError:
+        raise ConfigError(where, "must be finite") from None
+    if not math.isfinite(out):
         raise ConfigError(where, "must be finite")
     return out
+
+
+def _count(spec: Mapping[str, Any], where: str) -> int:
+    """``num`` of a range: an integer 1…MAX_AXIS_VALUES."""
+    num = spec["num"]
+    if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_AXIS_VALUES:
+        raise ConfigError(f"{where}.num", f"must be an integer 1…{MAX_AXIS_VALUES}, got {str(num)[:40]!r}")
+    return num
+
+
+def _range_values(spec: Mapping[str, Any], where: str, payload_kg: float) -> list[float]:
+    """The values of a ``{start, stop, step}`` or ``{start, stop, num}`` axis (stop included)."""
+    unknown = set(spec) - {"start", "stop", "step", "num"}
+    if unknown:
+        raise ConfigError(f"{where}.{sorted(map(str, unknown))[0]}", "unknown key; known: start, stop, step, num")
+    start = _number(spec.get("start"), f"{where}.start", payload_kg)
+    stop = _number(spec.get("stop"), f"{where}.stop", payload_kg)
+    if "num" in spec:
+        num = _count(spec, where)
+        return np.linspace(start, stop, num).tolist() if num > 1 else [start]
+    if "step" not in spec:
+        raise ConfigError(where, "a range needs 'step' or 'num'")
+    step = _number(spec["step"], f"{where}.step", payload_kg)
+    if step <= 0 or stop < start:
+        raise ConfigError(where, "needs step > 0 and stop >= start")
+    count = int(np.floor((stop - start) / step + 1e-9)) + 1
+    if count > MAX_AXIS_VALUES:
+        raise ConfigError(f"{where}.step", f"gives {count} values, more than {MAX_AXIS_VALUES}")
+    return (start + step * np.arange(count)).tolist()
 
 
 def _axis_values(spec: Any, where: str, payload_kg: float) -> list[float]:
     """Expand an axis spec to its values (rounded to 1e-9 so parameter hashes are stable)."""
     if isinstance(spec, Mapping):
-        start = _number(spec.get("start"), f"{where}.start", payload_kg)
-        stop = _number(spec.get("stop"), f"{where}.stop", payload_kg)
-        if "num" in spec:
-            num = int(spec["num"])
-            if num < 1:
-                raise ConfigError(f"{where}.num", "must be >= 1")
-            values = np.linspace(start, stop, num).tolist() if num > 1 else [start]
-        elif "step" in spec:
-            step = _number(spec["step"], f"{where}.step", payload_kg)
-            if step <= 0 or stop < start:
-                raise ConfigError(where, "needs step > 0 and stop >= start")
-            count = int(np.floor((stop - start) / step + 1e-9)) + 1
-            values = (start + step * np.arange(count)).tolist()
-        else:
-            raise ConfigError(where, "a range needs 'step' or 'num'")
-    elif isinstance(spec, list | tuple):
+        values = _range_values(spec, where, payload_kg)
+    elif isinstance(spec, list):
+        if len(spec) > MAX_AXIS_VALUES:
+            raise ConfigError(where, f"has {len(spec)} values, more than {MAX_AXIS_VALUES}")
         values = [_number(v, where, payload_kg) for v in spec]
     else:
         values = [_number(spec, where, payload_kg)]
@@ -205,16 +261,24 @@ def _axis_values(spec: Any, where: str, payload_kg: float) -> list[float]:
     return [round(float(v), 9) + 0.0 for v in values]
 
 
-def expand_grid(grid: SweepGrid, payload_max_kg: float) -> list[RunSpec]:
-    """All distinct grid points of ``grid`` for a vehicle with the given payload limit [kg]."""
+def expand_grid(grid: SweepGrid, payload_max_kg: float, vehicle_sha256: str = "",
+                check_loads: bool = True) -> list[RunSpec]:
+    """All distinct grid points of ``grid`` for a vehicle with the given payload limit [kg] and
+    parameter hash. Slopes beyond ±MAX_GRID_SLOPE_DEG, loads outside 0…payload (``check_loads``)
+    and grids of more than MAX_GRID_POINTS points are refused."""
     seen: dict[str, RunSpec] = {}
     for blk in grid.blocks:
         slopes = _axis_values(blk.slope_deg, f"{blk.name}.slope_deg", payload_max_kg)
         loads = _axis_values(blk.load_kg, f"{blk.name}.load_kg", payload_max_kg)
+        if len(blk.surface) * len(slopes) * len(loads) + len(seen) > MAX_GRID_POINTS:
+            raise ConfigError(f"{blk.name}", f"the grid has more than {MAX_GRID_POINTS} points")
+        bad_slope = [s for s in slopes if abs(s) > MAX_GRID_SLOPE_DEG]
+        if bad_slope:
+            raise ConfigError(f"{blk.name}.slope_deg", f"{bad_slope[0]:g}° is outside ±{MAX_GRID_SLOPE_DEG:g}°")
         for surface, slope, load in itertools.product(blk.surface, slopes, loads):
-            if load < 0 or load > payload_max_kg * (1 + 1e-9) + 1e-9:
+            if check_loads and (load < 0 or load > payload_max_kg * (1 + 1e-9) + 1e-9):
                 raise ConfigError(f"{blk.name}.load_kg", f"{load} kg outside 0…payload ({payload_max_kg} kg)")
-            spec = RunSpec(slope, load, surface, grid.integrator, grid.sampling)
+            spec = RunSpec(slope, load, surface, grid.integrator, grid.sampling, vehicle_sha256)
             seen.setdefault(spec.key, spec)
     return list(seen.values())
 
@@ -236,15 +300,33 @@ class RunOutcome:
     error: str | None = None
 
 
-def resolve_callable(ref: str) -> Callable[..., Any]:
-    """Import ``package.module:function``. Raises ConfigError."""
+#: the only ``module:function`` references the sweep imports without ``allow_import`` (the defaults)
+ALLOWED_CALLABLES = frozenset({
+    "dynamics:simulate_speed_up",
+    "dynamics.sim.manoeuvre:simulate_speed_up",
+    "dynamics:load_vehicle",
+    "dynamics.vehicle.loader:load_vehicle",
+})
+
+
+def resolve_callable(ref: str, field: str = "callable", *, allow_import: bool = False) -> Callable[..., Any]:
+    """Import ``package.module:function``: one of :data:`ALLOWED_CALLABLES`, or any module with
+    ``allow_import`` (an explicit opt-in: importing a module runs its code). Raises ConfigError,
+    before anything is imported if the reference is not allowed."""
     module_name, _, attr = ref.partition(":")
     if not module_name or not attr:
-        raise ConfigError("callable", f"{ref!r} must look like 'package.module:function'")
+        raise ConfigError(field, f"{ref!r} must look like 'package.module:function'")
+    if ref not in ALLOWED_CALLABLES and not allow_import:
+        raise ConfigError(field, f"{ref!r} is not one of {', '.join(sorted(ALLOWED_CALLABLES))}; importing any other "
+                                 "module runs its code and needs the explicit opt-in --allow-import")
     try:
-        return getattr(importlib.import_module(module_name), attr)  # type: ignore[no-any-return]
+        fn = getattr(importlib.import_module(module_name), attr)
     except (ImportError, AttributeError) as err:
-        raise ConfigError("callable", f"cannot import {ref!r}: {err}") from None
+        raise ConfigError(field, f"cannot import {ref!r}: {err}") from None
+    if not callable(fn):
+        raise ConfigError(field, f"{ref!r} is not a function")
+    return fn  # type: ignore[no-any-return]
+
 
 
 def default_simulate(*args: Any, **kwargs: Any) -> Any:
@@ -280,6 +362,11 @@ def run_point(vehicle: Any, spec: RunSpec, simulate: Simulate | None = None) -> 
         tb = traceback.format_exception_only(type(err), err)[-1].strip()
         return RunOutcome(spec, None, {}, time.perf_counter() - start, tb)
     wall_s = float(summary.get("wall_s", time.perf_counter() - start))
+    if summary.get("energy_residual_ok") is False:  # dynamics.sim.manoeuvre.MAX_ENERGY_RESIDUAL_REL
+        residual = summary.get("energy_residual_rel")
+        return RunOutcome(spec, None, summary, wall_s,
+                          f"energy residual {residual!r} exceeds the threshold (summary energy_residual_ok false); "
+                          "not written")
     return RunOutcome(spec, samples, summary, wall_s)
 
 
@@ -319,6 +406,18 @@ def _progress(total: int, initial: int, enabled: bool, desc: str) -> Any:
     return tqdm(total=total, initial=initial, disable=not enabled, desc=desc, unit="run", dynamic_ncols=True)
 
 
+#: most local worker processes: 4 per core
+MAX_WORKERS = 4 * (os.cpu_count() or 1)
+
+
+def check_knobs(workers: int | None, limit: int | None) -> None:
+    """Refuse a worker count outside 1…MAX_WORKERS and a negative ``limit``."""
+    if workers is not None and not 1 <= workers <= MAX_WORKERS:
+        raise ConfigError("workers", f"must be within 1…{MAX_WORKERS} (4 × the {os.cpu_count()} cores), got {workers}")
+    if limit is not None and limit < 0:
+        raise ConfigError("limit", f"must be >= 0 (the most new grid points to run), got {limit}")
+
+
 def run_sweep(
     grid: SweepGrid,
     db_path: str | Path,
@@ -339,70 +438,97 @@ def run_sweep(
     ``dynamics.load_vehicle``) are injectable. ``backend`` is ``"local"`` (process pool with
     ``workers`` processes, default all cores; ``workers=1`` runs in-process) or ``"ray"``
     (``ray.init(address=address)``). ``limit`` caps the number of new runs (for smoke tests).
+    A run is keyed by the vehicle's name, the grid point and its parameter hash
+    (:func:`dynamics.vehicle.params.parameters_sha256`) and the model version.
     """
     start = time.perf_counter()
+    check_knobs(workers, limit)
+    if backend not in ("local", "ray"):
+        raise ConfigError("backend", f"{backend!r} is not one of local, ray")
     vehicle = (loader or default_loader)(vehicle_ref or grid.vehicle)
     name = str(getattr(vehicle, "name", vehicle_ref or grid.vehicle))
     payload = float(getattr(vehicle, "payload_max_kg", 0.0))
-    specs = expand_grid(grid, payload)
+    specs = expand_grid(grid, payload, vehicle_parameters_sha256(vehicle))
     model_version = model_version_of(vehicle)
-    code_version = database.code_version()
-    conn = database.connect(db_path)
+    ray = _start_ray(address, dict(ray_init_kwargs or {})) if backend == "ray" else None
     try:
-        done = database.finished_keys(conn, name, model_version)
-        pending = [s for s in specs if s.key not in done]
-        if limit is not None:
-            pending = pending[: max(limit, 0)]
-        n_existing = len(specs) - len([s for s in specs if s.key not in done])
-        bar = _progress(len(specs), n_existing, progress, f"{grid.category} {name}")
-        written = failed = n_samples = 0
-        failures: list[str] = []
-        mismatched: set[str] = set()
+        with database.opened(db_path, create=True) as conn:
+            done = database.finished_keys(conn, name, model_version)
+            pending = [s for s in specs if s.key not in done]
+            n_existing = len(specs) - len(pending)
+            if limit is not None:
+                pending = pending[:limit]
+            writer = _Writer(conn, name, grid.category, model_version, database.code_version())
+            bar = _progress(len(specs), n_existing, progress, f"{grid.category} {name}")
 
-        def record(outcome: RunOutcome) -> None:
-            nonlocal written, failed, n_samples
-            if outcome.error is not None or outcome.samples is None:
-                failed += 1
-                failures.append(
-                    f"slope {outcome.spec.slope_deg} deg, load {outcome.spec.load_kg} kg, "
-                    f"{outcome.spec.surface}: {outcome.error}"
-                )
+            def record(outcome: RunOutcome) -> None:
+                writer.record(outcome)
+                bar.update(1)
+
+            if ray is None:
+                _run_local(vehicle, pending, simulate, workers, record)
             else:
-                reported = str(outcome.summary.get("model_version") or model_version)
-                if reported != model_version:
-                    mismatched.add(reported)
-                rec = database.RunRecord(
-                    vehicle=name,
-                    category=grid.category,
-                    params=outcome.spec.params(),
-                    integrator=outcome.spec.integrator,
-                    model_version=reported,
-                    code_version=code_version,
-                    wall_s=outcome.wall_s,
-                    summary=outcome.summary,
-                )
-                if database.write_run(conn, rec, outcome.samples) is not None:
-                    written += 1
-                    n_samples += len(outcome.samples)
-            bar.update(1)
+                _run_ray(ray, vehicle, pending, simulate, record)
+            bar.close()
+    finally:
+        if ray is not None and ray.started_here:
+            ray.module.shutdown()
+    return SweepReport(len(specs), n_existing, writer.written, writer.failed, writer.n_samples,
+                       time.perf_counter() - start, tuple(writer.report()))
 
-        if backend == "local":
-            _run_local(vehicle, pending, simulate, workers, record)
-        elif backend == "ray":
-            _run_ray(vehicle, pending, simulate, address, dict(ray_init_kwargs or {}), record)
-        else:
-            raise ConfigError("backend", f"{backend!r} is not one of local, ray")
-        bar.close()
-        if mismatched:
-            failures.append(
-                f"warning: runs report model version(s) {sorted(mismatched)}, expected {model_version!r}: "
+
+def vehicle_parameters_sha256(vehicle: Any) -> str:
+    """SHA-256 of the vehicle's fully resolved parameters (a frozen dataclass; the test doubles are too)."""
+    from dynamics.vehicle.params import parameters_sha256
+
+    return parameters_sha256(vehicle)
+
+
+class _Writer:
+    """The driver's side of a sweep: writes each finished run in one transaction, counts failures."""
+
+    def __init__(self, conn: sqlite3.Connection, vehicle: str, category: str, model_version: str,
+                 code_version: str) -> None:
+        self.conn, self.vehicle, self.category = conn, vehicle, category
+        self.model_version, self.code_version = model_version, code_version
+        self.written = self.failed = self.n_samples = 0
+        self.failures: list[str] = []
+        self.mismatched: set[str] = set()
+
+    def record(self, outcome: RunOutcome) -> None:
+        if outcome.error is not None or outcome.samples is None:
+            self.failed += 1
+            self.failures.append(
+                f"slope {outcome.spec.slope_deg} deg, load {outcome.spec.load_kg} kg, "
+                f"{outcome.spec.surface}: {outcome.error}"
+            )
+            return
+        reported = str(outcome.summary.get("model_version") or self.model_version)
+        if reported != self.model_version:
+            self.mismatched.add(reported)
+        rec = database.RunRecord(
+            vehicle=self.vehicle,
+            category=self.category,
+            params=outcome.spec.params(),
+            integrator=outcome.spec.integrator,
+            model_version=reported,
+            code_version=self.code_version,
+            wall_s=outcome.wall_s,
+            summary=outcome.summary,
+        )
+        if database.write_run(self.conn, rec, outcome.samples) is not None:
+            self.written += 1
+            self.n_samples += len(outcome.samples)
+
+    def report(self) -> list[str]:
+        """The failures, and a warning if runs reported another model version than expected."""
+        out = list(self.failures)
+        if self.mismatched:
+            out.append(
+                f"warning: runs report model version(s) {sorted(self.mismatched)}, expected {self.model_version!r}: "
                 "stored as reported, but resumption looks for the expected one"
             )
-    finally:
-        conn.close()
-    return SweepReport(
-        len(specs), n_existing, written, failed, n_samples, time.perf_counter() - start, tuple(failures)
-    )
+        return out
 
 
 def _run_local(
@@ -419,7 +545,8 @@ def _run_local(
         return
     todo: Iterator[RunSpec] = iter(pending)
     in_flight: set[Future[RunOutcome]] = set()
-    with ProcessPoolExecutor(max_workers=n_workers) as pool:
+    with ProcessPoolExecutor(max_workers=n_workers, initializer=lifetime.die_with_parent,
+                             initargs=(os.getpid(),)) as pool:
         for spec in itertools.islice(todo, 2 * n_workers):
             in_flight.add(pool.submit(run_point, vehicle, spec, simulate))
         while in_flight:
@@ -431,41 +558,54 @@ def _run_local(
                     in_flight.add(pool.submit(run_point, vehicle, nxt, simulate))
 
 
-def _run_ray(
-    vehicle: Any,
-    pending: Sequence[RunSpec],
-    simulate: Simulate | None,
-    address: str | None,
-    init_kwargs: dict[str, Any],
-    record: Callable[[RunOutcome], None],
-) -> None:
+@dataclass(frozen=True)
+class _Ray:
+    """The imported ``ray`` module, and whether this sweep started (and so must stop) its connection."""
+
+    module: Any
+    started_here: bool
+
+
+def _start_ray(address: str | None, init_kwargs: dict[str, Any]) -> _Ray:
+    """Connect to Ray before anything is written: a local instance (no address) or the cluster at
+    ``address``, which must accept a TCP connection within 5 s and answer ``ray.init`` within 20 s."""
     try:
         import ray
     except ImportError:
         raise ConfigError("backend", "ray is not installed (pip install 'maxaccel[ray]')") from None
-    started_here = False
-    if not ray.is_initialized():
-        kwargs = {"include_dashboard": False, "log_to_driver": False, **init_kwargs}
-        if address not in (None, "", "local"):
-            kwargs["address"] = address
+    if ray.is_initialized():
+        return _Ray(ray, False)
+    kwargs = {"include_dashboard": False, "log_to_driver": False, **init_kwargs}
+    if address in (None, "", "local"):
         try:
             ray.init(**kwargs)
         except (ConnectionError, RuntimeError, ValueError) as err:
-            raise ConfigError("address", f"cannot reach a Ray cluster at {address!r}: {err}") from None
-        started_here = True
-    try:
-        remote_point = ray.remote(run_point)
-        vehicle_ref = ray.put(vehicle)
-        n_cpu = max(1, int(ray.cluster_resources().get("CPU", 1)))
-        todo = iter(pending)
-        in_flight = [remote_point.remote(vehicle_ref, s, simulate) for s in itertools.islice(todo, 2 * n_cpu)]
-        while in_flight:
-            finished, in_flight = ray.wait(in_flight, num_returns=1)
-            for ref in finished:
-                record(ray.get(ref))
-                nxt = next(todo, None)
-                if nxt is not None:
-                    in_flight.append(remote_point.remote(vehicle_ref, nxt, simulate))
-    finally:
-        if started_here:
-            ray.shutdown()
+            raise ConfigError("backend", f"cannot start a local Ray instance: {err}") from None
+    else:
+        lifetime.probe_address(address)
+        kwargs["address"] = address
+        lifetime.call_with_deadline(lambda: ray.init(**kwargs), lifetime.RAY_INIT_TIMEOUT_S,
+                                    f"the Ray cluster at {address!r}")
+    return _Ray(ray, True)
+
+
+def _run_ray(
+    ray: _Ray,
+    vehicle: Any,
+    pending: Sequence[RunSpec],
+    simulate: Simulate | None,
+    record: Callable[[RunOutcome], None],
+) -> None:
+    rt = ray.module
+    remote_point = rt.remote(run_point)
+    vehicle_ref = rt.put(vehicle)
+    n_cpu = max(1, int(rt.cluster_resources().get("CPU", 1)))
+    todo = iter(pending)
+    in_flight = [remote_point.remote(vehicle_ref, s, simulate) for s in itertools.islice(todo, 2 * n_cpu)]
+    while in_flight:
+        finished, in_flight = rt.wait(in_flight, num_returns=1)
+        for ref in finished:
+            record(rt.get(ref))
+            nxt = next(todo, None)
+            if nxt is not None:
+                in_flight.append(remote_point.remote(vehicle_ref, nxt, simulate))

@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
+from dynamics.files import load_yaml
 from dynamics.sim.manoeuvre import simulate_speed_up
 from dynamics.vehicle import specsheet
 from dynamics.vehicle.defaults import PASSENGER_CAR
@@ -103,7 +103,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--sensitivity", action="store_true", help="also vary each estimated default")
     args = parser.parse_args()
-    cars = yaml.safe_load(CARS_FILE.read_text())["cars"]
+    cars = load_yaml(CARS_FILE, "cars")["cars"]
     rows = evaluate(cars)
     print(
         f"Date {datetime.date.today().isoformat()}; command `python -m dynamics.validation.cars"

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dynamics.files import load_yaml
 from dynamics.physics import layout as mc
 from dynamics.physics.powertrain import steady_top_speed_mps, traction_characteristic
 from dynamics.physics.tyre import peak_coefficient
@@ -194,9 +195,7 @@ def published_rows(vehicle: Vehicle, path: Path = PUBLISHED_FILE) -> list[str]:
     """Markdown rows: model against every published crawl speed and acceleration distance of
     ``path`` whose weight-to-power ratio is stated, V3 loaded to that ratio (sustained crawl
     speed; distance between two speeds of a flat-road speed-up)."""
-    import yaml
-
-    data = yaml.safe_load(path.read_text())
+    data = load_yaml(path, "published")
     rows = []
     for e in data.get("crawl_speeds") or []:
         wp = e.get("weight_to_power_kg_per_kw")

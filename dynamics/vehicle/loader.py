@@ -6,9 +6,8 @@ import os
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from dynamics.errors import ConfigError
+from dynamics.files import load_yaml
 from dynamics.vehicle.params import Vehicle
 from dynamics.vehicle.specsheet import vehicle_from_spec
 
@@ -23,15 +22,8 @@ def preset_names() -> list[str]:
 
 
 def read_yaml(path: Path) -> Any:
-    """Parse a YAML file; a syntax error becomes a one-line ConfigError."""
-    try:
-        return yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError(str(path), f"invalid YAML{where}") from None
-    except OSError as err:
-        raise ConfigError(str(path), f"cannot read ({err.strerror})") from None
+    """Parse a vehicle YAML file (UTF-8, no duplicate keys, bounded nesting: :func:`dynamics.files.load_yaml`)."""
+    return load_yaml(path, "vehicle")
 
 
 def resolve_vehicle_path(path_or_preset: str | os.PathLike[str]) -> Path:

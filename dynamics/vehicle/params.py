@@ -6,7 +6,11 @@ These are plain data: no defaults live here. Category defaults and their public 
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import json
 from dataclasses import dataclass, field
+from typing import Any
 
 FUELS = ("petrol", "diesel")
 GEARBOX_TYPES = ("manual", "automatic", "automated_manual")
@@ -198,3 +202,21 @@ class Surface:
     d: float
     e: float
     source: str
+
+
+def _compared_fields(obj: Any) -> Any:
+    """The fields that define a parameter set, recursively: every dataclass field that takes part in
+    equality (so ``Vehicle.sources``, documentation only, is left out), tuples as lists."""
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: _compared_fields(getattr(obj, f.name)) for f in dataclasses.fields(obj) if f.compare}
+    if isinstance(obj, tuple | list):
+        return [_compared_fields(x) for x in obj]
+    return obj
+
+
+def parameters_sha256(params: Any) -> str:
+    """SHA-256 of the fully resolved parameter set ``params`` (a frozen dataclass such as
+    :class:`Vehicle`): canonical JSON of every compared field, floats by their shortest repr. Two
+    vehicles with the same hash simulate alike; any changed value changes it."""
+    text = json.dumps(_compared_fields(params), sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode()).hexdigest()

@@ -1,9 +1,13 @@
 """Spec-sheet fields shared by every category: reading checked numbers, sections and choices, and the
-engine and gearbox blocks, which cars and trucks describe alike. Raises :class:`ConfigError` naming the field."""
+engine and gearbox blocks, which cars and trucks describe alike. Raises :class:`ConfigError` naming the field.
+
+Every number is also checked against its category's plausibility range
+(:mod:`dynamics.vehicle.plausibility`) as it is read, so no absurd value reaches a builder."""
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from typing import Any
 
@@ -11,10 +15,11 @@ from dynamics.errors import ConfigError
 from dynamics.physics.powertrain import generated_full_load_curve
 from dynamics.vehicle.defaults import CategoryDefaults
 from dynamics.vehicle.params import FUELS, GEARBOX_TYPES, EngineParams, GearboxParams
+from dynamics.vehicle.plausibility import CategoryRanges
 
-#: allowed fields per spec-sheet section ("" is the top level); a section not listed is checked by its category
-SPEC_FIELDS = {
-    "": {"name", "category", "engine", "transmission", "wheels", "body", "load", "trailer", "sources", "tyre"},
+#: allowed fields per spec-sheet section of a passenger car ("" is the top level)
+SPEC_FIELDS: dict[str, set[str]] = {
+    "": {"name", "category", "engine", "transmission", "wheels", "body", "load", "sources", "tyre"},
     "engine": {
         "fuel", "max_power_kw", "max_power_rpm", "max_torque_nm", "max_torque_rpm", "max_torque_rpm_end",
         "torque_curve", "idle_rpm", "rev_limit_rpm", "inertia_kgm2", "launch_rpm", "displacement_cc",
@@ -28,29 +33,84 @@ SPEC_FIELDS = {
     "load": {"from_front_axle_m", "height_m"},
     "tyre": {"model", "relaxation_length_m", "rolling_resistance_coeff"},
 }
+#: allowed fields of a tractor-semitrailer: no car load block, a trailer block, no car geometry in body
+TRUCK_SPEC_FIELDS: dict[str, set[str]] = {
+    **SPEC_FIELDS,
+    "": (SPEC_FIELDS[""] - {"load"}) | {"trailer"},
+    "body": {"curb_mass_kg", "cd", "frontal_area_m2", "width_m", "height_m", "length_m", "mass_convention"},
+    "wheels": {"dynamic_radius_m", "driven_axle", "tyre_size"},
+    "trailer": {"empty_mass_kg", "payload_kg", "payload_max_kg"},
+}
+#: why a block is refused for a category that has no such block
+FOREIGN_BLOCKS = {
+    ("passenger_car", "trailer"): "a passenger_car has no trailer; only category truck_semitrailer has a trailer block",
+    ("truck_semitrailer", "load"): "a truck_semitrailer carries its load on the trailer: use trailer.payload_kg",
+}
+#: a vehicle name: letters, digits, '_', '-', '.', at most 64 characters (it becomes part of file names)
+NAME_PATTERN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}")
+#: longest text of one ``sources`` entry or of ``wheels.tyre_size`` [characters]
+MAX_TEXT_CHARS = 2000
+
+
+def _first(keys: set[Any]) -> str:
+    """The alphabetically first of ``keys`` as text (keys of any type)."""
+    return sorted(str(k) for k in keys)[0]
 
 
 def number(section: Mapping[str, Any], key: str, path: str, *, positive: bool = True,
-           default: float | None = None, allow_zero: bool = False) -> float:
-    """Read a finite number ``section[key]``; raise ConfigError naming ``path.key`` otherwise."""
+           default: float | None = None, allow_zero: bool = False, ranges: CategoryRanges | None = None) -> float:
+    """Read a finite number ``section[key]``; raise ConfigError naming ``path.key`` otherwise. With
+    ``ranges``, the value (given or default) must also lie in the field's plausibility range."""
     field = f"{path}.{key}" if path else key
     if key not in section or section[key] is None:
         if default is None:
             raise ConfigError(field, "missing")
-        return default
-    value = section[key]
+        value = float(default)
+    else:
+        value = _finite(section[key], field)
+        if positive and (value < 0 or (value == 0 and not allow_zero)):
+            raise ConfigError(field, f"must be {'non-negative' if allow_zero else 'positive'}, got {value:g}")
+    return value if ranges is None else ranges.check(field, value)
+
+
+def _finite(value: Any, field: str) -> float:
+    """``value`` as a finite float; ConfigError for anything else (text, lists, bools, NaN, 10⁴⁰⁰)."""
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ConfigError(field, f"must be a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ConfigError(field, f"must be finite, got {value!r}")
-    if positive and (value < 0 or (value == 0 and not allow_zero)):
-        raise ConfigError(field, f"must be {'non-negative' if allow_zero else 'positive'}, got {value:g}")
-    return value
+        raise ConfigError(field, f"must be a number, got {_show(value)}")
+    try:
+        out = float(value)
+    except OverflowError:
+        raise ConfigError(field, "must be finite, got an integer too large for a float") from None
+    if not math.isfinite(out):
+        raise ConfigError(field, f"must be finite, got {out!r}")
+    return out
 
 
-def section(spec: Mapping[str, Any], key: str, required: bool = True) -> Mapping[str, Any]:
-    """The mapping ``spec[key]``, checked for unknown keys."""
+def _show(value: Any) -> str:
+    """A short, one-line rendering of a user value for an error message."""
+    text = repr(value).replace("\n", " ")
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def check_keys(mapping: Mapping[Any, Any], allowed: set[str], path: str) -> None:
+    """Refuse a key of ``mapping`` that is not in ``allowed`` (``path`` names the section)."""
+    unknown = set(mapping) - allowed
+    if unknown:
+        key = _first(unknown)
+        raise ConfigError(f"{path}.{key}" if path else key, f"unknown field; allowed: {', '.join(sorted(allowed))}")
+
+
+def check_top_level(spec: Mapping[Any, Any], category: str, allowed: Mapping[str, set[str]]) -> None:
+    """Refuse top-level keys the category does not have, naming a block of another category as such."""
+    for key in spec:
+        if (category, key) in FOREIGN_BLOCKS:
+            raise ConfigError(str(key), FOREIGN_BLOCKS[(category, key)])
+    check_keys(spec, allowed[""], "")
+
+
+def section(spec: Mapping[str, Any], key: str, required: bool = True,
+            allowed: Mapping[str, set[str]] = SPEC_FIELDS) -> Mapping[str, Any]:
+    """The mapping ``spec[key]``, checked for keys outside ``allowed[key]``."""
     value = spec.get(key)
     if value is None:
         if required:
@@ -58,92 +118,128 @@ def section(spec: Mapping[str, Any], key: str, required: bool = True) -> Mapping
         return {}
     if not isinstance(value, Mapping):
         raise ConfigError(key, f"must be a mapping, got {type(value).__name__}")
-    unknown = set(value) - SPEC_FIELDS.get(key, set(value))
-    if unknown:
-        allowed = ", ".join(sorted(SPEC_FIELDS[key]))
-        raise ConfigError(f"{key}.{sorted(unknown)[0]}", f"unknown field; allowed: {allowed}")
+    check_keys(value, allowed[key], key)
     return value
+
+
+def name_from_spec(spec: Mapping[str, Any], origin: str) -> str:
+    """The vehicle's ``name`` (checked: it becomes part of output file names), else ``origin``."""
+    name = spec.get("name")
+    if name is None:
+        return origin
+    if not isinstance(name, str) or not NAME_PATTERN.fullmatch(name):
+        raise ConfigError("name", f"must be 1-64 letters, digits, '_', '-' or '.' (not first), got {_show(name)}")
+    return name
+
+
+def sources_from_spec(spec: Mapping[str, Any]) -> dict[str, str]:
+    """The ``sources`` block: a mapping of a field or figure name to the text of its source."""
+    sources = spec.get("sources")
+    if sources is None:
+        return {}
+    if not isinstance(sources, Mapping):
+        raise ConfigError("sources", f"must be a mapping of a name to its source text, got {_show(sources)}")
+    out = {}
+    for key, value in sources.items():
+        if not isinstance(key, str) or isinstance(value, bool) or not isinstance(value, str | int | float):
+            raise ConfigError(f"sources.{key}", f"must map a name to a source text, got {_show(value)}")
+        if len(str(value)) > MAX_TEXT_CHARS:
+            raise ConfigError(f"sources.{key}", f"is longer than {MAX_TEXT_CHARS} characters")
+        out[key] = str(value)
+    return out
+
+
+def check_tyre_size(wheels: Mapping[str, Any]) -> None:
+    """``wheels.tyre_size`` is documentation only (e.g. ``205/55 R16``): it must be short text."""
+    size = wheels.get("tyre_size")
+    if size is not None and not (isinstance(size, str) and len(size) <= 40):
+        raise ConfigError("wheels.tyre_size", f"must be a tyre designation such as '205/55 R16', got {_show(size)}")
 
 
 def choice(sec: Mapping[str, Any], key: str, path: str, options: tuple[str, ...]) -> str:
     """Read ``sec[key]`` that must be one of ``options``."""
     value = sec.get(key)
-    if value not in options:
-        raise ConfigError(f"{path}.{key}", f"must be one of {', '.join(options)}, got {value!r}")
-    return str(value)
+    if not isinstance(value, str) or value not in options:
+        raise ConfigError(f"{path}.{key}" if path else key, f"must be one of {', '.join(options)}, got {_show(value)}")
+    return value
 
 
-#: plausible engine displacements [cm³]: a 50 cc moped engine … a 30 l marine-derived truck engine
-DISPLACEMENT_RANGE_CC = (50.0, 30_000.0)
-
-
-def default_engine_inertia_kgm2(eng: Mapping[str, Any], fuel: str, defaults: CategoryDefaults) -> float:
+def default_engine_inertia_kgm2(eng: Mapping[str, Any], fuel: str, defaults: CategoryDefaults,
+                                ranges: CategoryRanges) -> float:
     """Engine rotating inertia [kg·m²] when the spec sheet gives none: the category's formula in the
-    displacement ``engine.displacement_cc`` (cars: JRC CO2MPAS, trucks: VECTO; see the defaults
+    displacement ``engine.displacement_cc`` [cm³] (cars: JRC CO2MPAS, trucks: VECTO; see the defaults
     modules), or the category's fixed value without a displacement."""
     if eng.get("displacement_cc") is None:
         return defaults.engine_inertia_kgm2
-    cc = number(eng, "displacement_cc", "engine", positive=True)
-    if not DISPLACEMENT_RANGE_CC[0] <= cc <= DISPLACEMENT_RANGE_CC[1]:
-        lo, hi = DISPLACEMENT_RANGE_CC
-        raise ConfigError("engine.displacement_cc", f"{cc:g} is outside {lo:g}…{hi:g} cm³ (give cm³, not litres)")
-    litres = cc / 1000.0
+    litres = number(eng, "displacement_cc", "engine", ranges=ranges) / 1000.0
     factor = defaults.engine_inertia_diesel_factor if fuel == "diesel" else 1.0
     return (defaults.engine_inertia_base_kgm2 + defaults.engine_inertia_per_litre_kgm2 * litres) * factor
 
 
-def engine_from_spec(eng: Mapping[str, Any], defaults: CategoryDefaults) -> EngineParams:
+def torque_curve_from_spec(curve: Any, ranges: CategoryRanges) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """A given full-load table ``{rpm: [...], torque_nm: [...]}`` [rpm], [N·m], checked point by point."""
+    field = "engine.torque_curve"
+    if not isinstance(curve, Mapping) or not isinstance(curve.get("rpm"), list) \
+            or not isinstance(curve.get("torque_nm"), list):
+        raise ConfigError(field, "must be a mapping with lists 'rpm' and 'torque_nm'")
+    check_keys(curve, {"rpm", "torque_nm"}, field)
+    n = len(curve["rpm"])
+    if n != len(curve["torque_nm"]):
+        raise ConfigError(field, "'rpm' and 'torque_nm' need the same length")
+    ranges.check(f"{field}.points", float(n))
+    rpm = [ranges.check(f"{field}.rpm", _finite(x, f"{field}.rpm[{i}]")) for i, x in enumerate(curve["rpm"])]
+    torque = [ranges.check(f"{field}.torque_nm", _finite(x, f"{field}.torque_nm[{i}]"))
+              for i, x in enumerate(curve["torque_nm"])]
+    if any(b <= a for a, b in zip(rpm, rpm[1:], strict=False)):
+        raise ConfigError(f"{field}.rpm", "must strictly increase")
+    return tuple(rpm), tuple(torque)
+
+
+def mass_convention(body: Mapping[str, Any]) -> str:
+    """``body.mass_convention``: ``din`` (kerb mass without driver, the default) or ``eu`` (with driver)."""
+    return choice({"mass_convention": "din", **body}, "mass_convention", "body", ("din", "eu"))
+
+
+def engine_from_spec(eng: Mapping[str, Any], defaults: CategoryDefaults, ranges: CategoryRanges) -> EngineParams:
     """Engine parameters; the full-load curve is given or generated from the peak figures."""
     fuel = choice(eng, "fuel", "engine", FUELS)
-    p_kw = number(eng, "max_power_kw", "engine")
-    p_rpm = number(eng, "max_power_rpm", "engine")
-    t_nm = number(eng, "max_torque_nm", "engine")
-    t_rpm = number(eng, "max_torque_rpm", "engine")
+    p_kw = number(eng, "max_power_kw", "engine", ranges=ranges)
+    p_rpm = number(eng, "max_power_rpm", "engine", ranges=ranges)
+    t_nm = number(eng, "max_torque_nm", "engine", ranges=ranges)
+    t_rpm = number(eng, "max_torque_rpm", "engine", ranges=ranges)
     idle_default = defaults.idle_rpm_petrol if fuel == "petrol" else defaults.idle_rpm_diesel
-    idle = number(eng, "idle_rpm", "engine", default=idle_default)
+    idle = number(eng, "idle_rpm", "engine", default=idle_default, ranges=ranges)
     limit_factor = (
         defaults.rev_limit_per_power_rpm_petrol if fuel == "petrol" else defaults.rev_limit_per_power_rpm_diesel
     )
-    limit = number(eng, "rev_limit_rpm", "engine", default=limit_factor * p_rpm)
     t_end = eng.get("max_torque_rpm_end")
-    t_end_value = None if t_end is None else number(eng, "max_torque_rpm_end", "engine")
+    t_end_value = None if t_end is None else number(eng, "max_torque_rpm_end", "engine", ranges=ranges)
     if "torque_curve" in eng:
-        curve = eng["torque_curve"]
-        if not isinstance(curve, Mapping) or "rpm" not in curve or "torque_nm" not in curve:
-            raise ConfigError("engine.torque_curve", "must be a mapping with lists 'rpm' and 'torque_nm'")
-        rpm = [float(x) for x in curve["rpm"]]
-        torque = [float(x) for x in curve["torque_nm"]]
-        if len(rpm) != len(torque) or len(rpm) < 2:
-            raise ConfigError("engine.torque_curve", "'rpm' and 'torque_nm' need the same length, at least 2")
-        if any(not math.isfinite(x) for x in rpm + torque):
-            raise ConfigError("engine.torque_curve", "contains NaN or infinity")
-        if any(b <= a for a, b in zip(rpm, rpm[1:], strict=False)):
-            raise ConfigError("engine.torque_curve.rpm", "must strictly increase")
-        if any(t < 0 for t in torque):
-            raise ConfigError("engine.torque_curve.torque_nm", "must be non-negative")
-        rpm_t, torque_t = tuple(rpm), tuple(torque)
-        limit = number(eng, "rev_limit_rpm", "engine", default=rpm[-1])
+        rpm_t, torque_t = torque_curve_from_spec(eng["torque_curve"], ranges)
+        limit = number(eng, "rev_limit_rpm", "engine", default=rpm_t[-1], ranges=ranges)
     else:
+        limit = number(eng, "rev_limit_rpm", "engine", default=limit_factor * p_rpm, ranges=ranges)
         rpm_t, torque_t = generated_full_load_curve(fuel, p_kw, p_rpm, t_nm, t_rpm, t_end_value, idle, limit, defaults)
     peak_rpm = t_rpm if t_end_value is None else 0.5 * (t_rpm + t_end_value)
     launch_default = min(max(peak_rpm, 1.5 * idle), 0.9 * p_rpm)
-    launch = number(eng, "launch_rpm", "engine", default=launch_default)
-    inertia = number(eng, "inertia_kgm2", "engine", default=default_engine_inertia_kgm2(eng, fuel, defaults))
+    launch = number(eng, "launch_rpm", "engine", default=launch_default, ranges=ranges)
+    inertia = number(eng, "inertia_kgm2", "engine", default=default_engine_inertia_kgm2(eng, fuel, defaults, ranges),
+                     ranges=ranges)
     return EngineParams(fuel, rpm_t, torque_t, idle, limit, launch, inertia, p_kw, p_rpm, t_nm)
 
 
-def gearbox_from_spec(tr: Mapping[str, Any], defaults: CategoryDefaults) -> GearboxParams:
+def gearbox_from_spec(tr: Mapping[str, Any], defaults: CategoryDefaults, ranges: CategoryRanges) -> GearboxParams:
     """Gearbox and final drive, with the category's efficiency and shift-time defaults per type."""
     kind = choice(tr, "type", "transmission", GEARBOX_TYPES)
     ratios = tr.get("gear_ratios")
     if not isinstance(ratios, list) or not ratios:
         raise ConfigError("transmission.gear_ratios", "must be a non-empty list of numbers")
-    values = []
-    for i, _ in enumerate(ratios):
-        values.append(number({"r": ratios[i]}, "r", f"transmission.gear_ratios[{i}]"))
+    ranges.check("transmission.gear_count", float(len(ratios)))
+    values = [ranges.check("transmission.gear_ratios", _finite(r, f"transmission.gear_ratios[{i}]"))
+              for i, r in enumerate(ratios)]
     if any(b >= a for a, b in zip(values, values[1:], strict=False)):
         raise ConfigError("transmission.gear_ratios", "must strictly decrease from first to top gear")
-    final = number(tr, "final_drive", "transmission")
+    final = number(tr, "final_drive", "transmission", ranges=ranges)
     eff_default = {
         "manual": defaults.efficiency_manual,
         "automatic": defaults.efficiency_automatic,
@@ -154,10 +250,8 @@ def gearbox_from_spec(tr: Mapping[str, Any], defaults: CategoryDefaults) -> Gear
         "automatic": defaults.shift_time_automatic_s,
         "automated_manual": defaults.shift_time_automated_manual_s,
     }[kind]
-    eff = number(tr, "efficiency", "transmission", default=eff_default)
-    if eff > 1.0:
-        raise ConfigError("transmission.efficiency", f"must be at most 1, got {eff:g}")
-    shift = number(tr, "shift_time_s", "transmission", default=shift_default, allow_zero=True)
+    eff = number(tr, "efficiency", "transmission", default=eff_default, ranges=ranges)
+    shift = number(tr, "shift_time_s", "transmission", default=shift_default, allow_zero=True, ranges=ranges)
     return GearboxParams(
         kind=kind,
         gear_ratios=tuple(values),

@@ -26,134 +26,147 @@ from collections.abc import Mapping
 from typing import Any
 
 from dynamics.errors import ConfigError
-from dynamics.vehicle.defaults import CATEGORY_DEFAULTS, G_MPS2, CategoryDefaults
+from dynamics.vehicle.defaults import CATEGORY_DEFAULTS, CategoryDefaults
 from dynamics.vehicle.params import (
     CATEGORIES,
     DRIVEN_AXLES,
+    TYRE_MODELS,
     AxleParams,
     BodyParams,
     TyreParams,
     Vehicle,
 )
-from dynamics.vehicle.spec_fields import SPEC_FIELDS, choice, engine_from_spec, gearbox_from_spec, number, section
+from dynamics.vehicle.plausibility import PASSENGER_CAR, CategoryRanges, check_vehicle
+from dynamics.vehicle.spec_fields import (
+    SPEC_FIELDS,
+    check_top_level,
+    check_tyre_size,
+    choice,
+    engine_from_spec,
+    gearbox_from_spec,
+    mass_convention,
+    name_from_spec,
+    number,
+    section,
+    sources_from_spec,
+)
 from dynamics.vehicle.specsheet_truck import truck_from_spec
 
 
 def tyre_from_spec(wheels: Mapping[str, Any], tyre: Mapping[str, Any], defaults: CategoryDefaults,
-                   unsprung_axle_kg: float) -> TyreParams:
+                   unsprung_axle_kg: float, ranges: CategoryRanges = PASSENGER_CAR) -> TyreParams:
     """Tyre of the car (both axles use the same tyre)."""
-    r = number(wheels, "dynamic_radius_m", "wheels")
-    if not 0.15 <= r <= 0.7:
-        raise ConfigError("wheels.dynamic_radius_m", f"{r:g} m is outside 0.15-0.7 m for a road tyre")
-    model = tyre.get("model", "pacejka")
-    if model not in ("pacejka", "dugoff"):
-        raise ConfigError("tyre.model", f"must be pacejka or dugoff, got {model!r}")
+    r = number(wheels, "dynamic_radius_m", "wheels", ranges=ranges)
+    check_tyre_size(wheels)
+    model = choice({"model": "pacejka", **tyre}, "model", "tyre", TYRE_MODELS)
     k_tyre = defaults.tyre_vertical_stiffness_npm
     c_tyre = 2.0 * defaults.tyre_damping_ratio * math.sqrt(k_tyre * unsprung_axle_kg / 2.0)
     inertia = number(
         wheels, "inertia_kgm2", "wheels",
-        default=defaults.wheel_inertia_ref_kgm2 * (r / defaults.wheel_inertia_ref_radius_m) ** 2,
+        default=defaults.wheel_inertia_ref_kgm2 * (r / defaults.wheel_inertia_ref_radius_m) ** 2, ranges=ranges,
     )
     return TyreParams(
         model=str(model),
         dynamic_radius_m=r,
         vertical_stiffness_npm=k_tyre,
         vertical_damping_nspm=c_tyre,
-        relaxation_length_m=number(tyre, "relaxation_length_m", "tyre", default=defaults.relaxation_length_m),
+        relaxation_length_m=number(tyre, "relaxation_length_m", "tyre", default=defaults.relaxation_length_m,
+                                   ranges=ranges),
         nominal_load_n=defaults.tyre_nominal_load_n,
         peak_load_sensitivity=defaults.peak_load_sensitivity,
         rolling_resistance_coeff=number(
-            tyre, "rolling_resistance_coeff", "tyre", default=defaults.rolling_resistance_coeff
+            tyre, "rolling_resistance_coeff", "tyre", default=defaults.rolling_resistance_coeff, ranges=ranges
         ),
         wheel_inertia_kgm2=inertia,
     )
 
 
 def vehicle_from_spec(spec: Mapping[str, Any], origin: str = "spec") -> Vehicle:
-    """Build a full passenger-car :class:`Vehicle` from a spec-sheet mapping (see module doc)."""
+    """Build a full :class:`Vehicle` from a spec-sheet mapping (see module doc); a
+    ``category: truck_semitrailer`` sheet goes to :func:`dynamics.vehicle.specsheet_truck.truck_from_spec`.
+    Every value is checked against its plausibility range (:mod:`dynamics.vehicle.plausibility`)."""
     if not isinstance(spec, Mapping):
         raise ConfigError(origin, "must be a YAML mapping")
-    unknown = set(spec) - SPEC_FIELDS[""]
-    if unknown:
-        raise ConfigError(sorted(unknown)[0], f"unknown field; allowed: {', '.join(sorted(SPEC_FIELDS['']))}")
     category = choice(spec, "category", "", CATEGORIES)
     if category == "truck_semitrailer":
         return truck_from_spec(spec, origin)
+    check_top_level(spec, category, SPEC_FIELDS)
     defaults = CATEGORY_DEFAULTS[category]
-    name = str(spec.get("name") or origin)
+    name = name_from_spec(spec, origin)
     eng = section(spec, "engine")
     tr = section(spec, "transmission")
     wheels = section(spec, "wheels")
     body = section(spec, "body")
     load = section(spec, "load", required=False)
     tyre = section(spec, "tyre", required=False)
+    sources = sources_from_spec(spec)
 
-    curb = number(body, "curb_mass_kg", "body")
-    convention = body.get("mass_convention", "din")
-    if convention not in ("din", "eu"):
-        raise ConfigError(
-            "body.mass_convention", f"must be din (without driver) or eu (with driver), got {convention!r}"
-        )
-    driver = defaults.driver_mass_kg if convention == "din" else 0.0
+    curb = number(body, "curb_mass_kg", "body", ranges=PASSENGER_CAR)
+    driver = defaults.driver_mass_kg if mass_convention(body) == "din" else 0.0
     total = curb + driver
-    wheelbase = number(body, "wheelbase_m", "body", default=defaults.wheelbase_m)
-    cog_h = number(body, "cog_height_m", "body", default=defaults.cog_height_m)
+    wheelbase = number(body, "wheelbase_m", "body", default=defaults.wheelbase_m, ranges=PASSENGER_CAR)
     unsprung_axle = defaults.unsprung_fraction_per_axle * curb
-    sprung = total - 2.0 * unsprung_axle
     driven = choice(wheels, "driven_axle", "wheels", DRIVEN_AXLES)
     cog_share = (
         defaults.cog_from_front_per_wheelbase_rwd if driven == "rear" else defaults.cog_from_front_per_wheelbase
     )
     a = cog_share * wheelbase
-    # springs: same body frequency and damping ratio on both axles (category defaults)
+    sprung = total - 2.0 * unsprung_axle
+    axles = _axles(sprung, unsprung_axle, wheelbase, a, driven, defaults)
+    body_params = _body(body, load, defaults, sprung, wheelbase, a)
+    vehicle = Vehicle(
+        name=name,
+        category=category,
+        engine=engine_from_spec(eng, defaults, PASSENGER_CAR),
+        gearbox=gearbox_from_spec(tr, defaults, PASSENGER_CAR),
+        tyre=tyre_from_spec(wheels, tyre, defaults, unsprung_axle),
+        body=body_params,
+        axles=axles,
+        driven_axle=driven,
+        driver_mass_kg=driver,
+        sources=sources,
+    )
+    return check_vehicle(vehicle)
+
+
+def _axles(sprung_kg: float, unsprung_axle_kg: float, wheelbase_m: float, cog_from_front_m: float, driven: str,
+           defaults: CategoryDefaults) -> tuple[AxleParams, AxleParams]:
+    """Front and rear axle: springs of the category's body frequency and damping ratio on both."""
     omega = 2.0 * math.pi * defaults.body_frequency_hz
-    axle_sprung = (sprung * (wheelbase - a) / wheelbase, sprung * a / wheelbase)
+    rear_share = cog_from_front_m / wheelbase_m
+    axle_sprung = (sprung_kg * (1.0 - rear_share), sprung_kg * rear_share)
     axles = []
     for idx, m_axle in enumerate(axle_sprung):
         k = m_axle * omega**2
         c = 2.0 * defaults.body_damping_ratio * math.sqrt(k * m_axle)
         is_driven = driven == "all" or (driven == "front") == (idx == 0)
-        axles.append(AxleParams(wheelbase * idx, unsprung_axle, k, c, is_driven))
+        axles.append(AxleParams(wheelbase_m * idx, unsprung_axle_kg, k, c, is_driven))
+    return axles[0], axles[1]
 
-    payload = number(body, "payload_max_kg", "body", default=defaults.payload_max_kg)
-    width = number(body, "width_m", "body", default=defaults.width_m)
-    height = number(body, "height_m", "body", default=defaults.height_m)
-    area = number(body, "frontal_area_m2", "body", default=defaults.frontal_area_per_width_height * width * height)
-    body_params = BodyParams(
-        sprung_mass_kg=sprung,
-        pitch_inertia_kgm2=sprung * (defaults.pitch_gyration_per_wheelbase * wheelbase) ** 2,
-        cog_from_front_axle_m=a,
-        cog_height_m=cog_h,
-        cd=number(body, "cd", "body", default=defaults.cd),
+
+def _body(body: Mapping[str, Any], load: Mapping[str, Any], defaults: CategoryDefaults, sprung_kg: float,
+          wheelbase_m: float, cog_from_front_m: float) -> BodyParams:
+    """The car's sprung body [SI units], from the ``body`` and ``load`` blocks and the defaults."""
+    r = PASSENGER_CAR
+    width = number(body, "width_m", "body", default=defaults.width_m, ranges=r)
+    height = number(body, "height_m", "body", default=defaults.height_m, ranges=r)
+    area = number(body, "frontal_area_m2", "body", default=defaults.frontal_area_per_width_height * width * height,
+                  ranges=r)
+    return BodyParams(
+        sprung_mass_kg=sprung_kg,
+        pitch_inertia_kgm2=sprung_kg * (defaults.pitch_gyration_per_wheelbase * wheelbase_m) ** 2,
+        cog_from_front_axle_m=cog_from_front_m,
+        cog_height_m=number(body, "cog_height_m", "body", default=defaults.cog_height_m, ranges=r),
+        cd=number(body, "cd", "body", default=defaults.cd, ranges=r),
         frontal_area_m2=area,
-        length_m=number(body, "length_m", "body", default=defaults.length_m),
+        length_m=number(body, "length_m", "body", default=defaults.length_m, ranges=r),
         width_m=width,
         height_m=height,
-        payload_max_kg=payload,
+        payload_max_kg=number(body, "payload_max_kg", "body", default=defaults.payload_max_kg, ranges=r),
         load_from_front_axle_m=number(
-            load, "from_front_axle_m", "load", default=defaults.load_from_front_per_wheelbase * wheelbase,
-            allow_zero=True,
+            load, "from_front_axle_m", "load", default=defaults.load_from_front_per_wheelbase * wheelbase_m,
+            allow_zero=True, ranges=r,
         ),
-        load_height_m=number(load, "height_m", "load", default=defaults.load_height_m),
+        load_height_m=number(load, "height_m", "load", default=defaults.load_height_m, ranges=r),
         load_pitch_radius_m=defaults.load_pitch_radius_m,
-    )
-    engine = engine_from_spec(eng, defaults)
-    gearbox = gearbox_from_spec(tr, defaults)
-    tyre_params = tyre_from_spec(wheels, tyre, defaults, unsprung_axle)
-    # plausibility: the car must be able to hold itself statically (positive axle loads)
-    if not 0.0 < a < wheelbase:
-        raise ConfigError("body.wheelbase_m", "centre of gravity must lie between the axles")
-    if total * G_MPS2 <= 0:
-        raise ConfigError("body.curb_mass_kg", "must be positive")
-    return Vehicle(
-        name=name,
-        category=category,
-        engine=engine,
-        gearbox=gearbox,
-        tyre=tyre_params,
-        body=body_params,
-        axles=tuple(axles),
-        driven_axle=driven,
-        driver_mass_kg=driver,
-        sources=dict(spec.get("sources") or {}),
     )

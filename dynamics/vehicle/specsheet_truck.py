@@ -26,11 +26,22 @@ from typing import Any
 
 from dynamics.errors import ConfigError
 from dynamics.vehicle.defaults_truck import TRUCK_SEMITRAILER, TruckDefaults, powertrain_view
-from dynamics.vehicle.params import AxleParams, BodyParams, TrailerParams, TyreParams, Vehicle
-from dynamics.vehicle.spec_fields import choice, engine_from_spec, gearbox_from_spec, number, section
-
-TRAILER_KEYS = {"empty_mass_kg", "payload_kg", "payload_max_kg"}
-TRUCK_BODY_KEYS = {"curb_mass_kg", "cd", "frontal_area_m2", "width_m", "height_m", "length_m", "mass_convention"}
+from dynamics.vehicle.params import TYRE_MODELS, AxleParams, BodyParams, TrailerParams, TyreParams, Vehicle
+from dynamics.vehicle.plausibility import TRUCK_SEMITRAILER as RANGES
+from dynamics.vehicle.plausibility import check_vehicle
+from dynamics.vehicle.spec_fields import (
+    TRUCK_SPEC_FIELDS,
+    check_top_level,
+    check_tyre_size,
+    choice,
+    engine_from_spec,
+    gearbox_from_spec,
+    mass_convention,
+    name_from_spec,
+    number,
+    section,
+    sources_from_spec,
+)
 
 
 def _tyre(model: str, radius_m: float, tyre: Mapping[str, Any], d: TruckDefaults, axle_mass_per_tyre_kg: float,
@@ -42,63 +53,43 @@ def _tyre(model: str, radius_m: float, tyre: Mapping[str, Any], d: TruckDefaults
         dynamic_radius_m=radius_m,
         vertical_stiffness_npm=k,
         vertical_damping_nspm=2.0 * d.tyre_damping_ratio * math.sqrt(k * axle_mass_per_tyre_kg),
-        relaxation_length_m=number(tyre, "relaxation_length_m", "tyre", default=d.relaxation_length_m),
+        relaxation_length_m=number(tyre, "relaxation_length_m", "tyre", default=d.relaxation_length_m, ranges=RANGES),
         nominal_load_n=d.tyre_nominal_load_n,
         peak_load_sensitivity=d.peak_load_sensitivity,
-        rolling_resistance_coeff=number(tyre, "rolling_resistance_coeff", "tyre", default=d.rolling_resistance_coeff),
+        rolling_resistance_coeff=number(tyre, "rolling_resistance_coeff", "tyre", default=d.rolling_resistance_coeff,
+                                        ranges=RANGES),
         wheel_inertia_kgm2=wheel_inertia_kgm2,
         slip_stiffness_scale=d.slip_stiffness_scale,
         peak_scale=d.peak_scale,
     )
 
 
-def _trailer_section(spec: Mapping[str, Any], body: Mapping[str, Any]) -> Mapping[str, Any]:
-    """The ``trailer`` block, with the truck's own allowed fields in ``trailer`` and ``body``."""
-    trailer = spec.get("trailer")
-    if not isinstance(trailer, Mapping):
-        raise ConfigError("trailer", "missing: a truck_semitrailer needs a trailer block {empty_mass_kg, payload_kg}")
-    for sec_name, sec, allowed in (("trailer", trailer, TRAILER_KEYS), ("body", body, TRUCK_BODY_KEYS)):
-        unknown = set(sec) - allowed
-        if unknown:
-            field = f"{sec_name}.{sorted(unknown)[0]}"
-            raise ConfigError(field, f"unknown field; allowed: {', '.join(sorted(allowed))}")
-    if "load" in spec:
-        raise ConfigError("load", "a truck_semitrailer carries its load on the trailer: use trailer.payload_kg")
-    return trailer
-
-
 def _wheels_and_tyre_model(wheels: Mapping[str, Any], tyre: Mapping[str, Any]) -> tuple[float, str]:
     """Dynamic tyre radius [m] (driven rear axles) and the tyre model's name."""
     choice(wheels, "driven_axle", "wheels", ("rear",))
-    r = number(wheels, "dynamic_radius_m", "wheels")
-    if not 0.35 <= r <= 0.65:
-        raise ConfigError("wheels.dynamic_radius_m", f"{r:g} m is outside 0.35-0.65 m for a truck tyre")
-    model = tyre.get("model", "pacejka")
-    if model not in ("pacejka", "dugoff"):
-        raise ConfigError("tyre.model", f"must be pacejka or dugoff, got {model!r}")
-    return r, str(model)
+    r = number(wheels, "dynamic_radius_m", "wheels", ranges=RANGES)
+    check_tyre_size(wheels)
+    return r, choice({"model": "pacejka", **tyre}, "model", "tyre", TYRE_MODELS)
 
 
 def truck_from_spec(spec: Mapping[str, Any], origin: str = "spec", d: TruckDefaults = TRUCK_SEMITRAILER) -> Vehicle:
-    """Build the tractor-semitrailer :class:`Vehicle` from a spec-sheet mapping (see module doc)."""
-    name = str(spec.get("name") or origin)
+    """Build the tractor-semitrailer :class:`Vehicle` from a spec-sheet mapping (see module doc).
+    Every value is checked against its plausibility range (:mod:`dynamics.vehicle.plausibility`)."""
+    check_top_level(spec, "truck_semitrailer", TRUCK_SPEC_FIELDS)
+    name = name_from_spec(spec, origin)
     pt = powertrain_view(d)
-    eng = section(spec, "engine")
-    tr = section(spec, "transmission")
-    wheels = section(spec, "wheels")
-    body = section(spec, "body")
-    tyre = section(spec, "tyre", required=False)
-    trailer = _trailer_section(spec, body)
+    eng = section(spec, "engine", allowed=TRUCK_SPEC_FIELDS)
+    tr = section(spec, "transmission", allowed=TRUCK_SPEC_FIELDS)
+    wheels = section(spec, "wheels", allowed=TRUCK_SPEC_FIELDS)
+    body = section(spec, "body", allowed=TRUCK_SPEC_FIELDS)
+    tyre = section(spec, "tyre", required=False, allowed=TRUCK_SPEC_FIELDS)
+    trailer = section(spec, "trailer", allowed=TRUCK_SPEC_FIELDS)
+    sources = sources_from_spec(spec)
     r, model = _wheels_and_tyre_model(wheels, tyre)
 
     # ---- tractor ----
-    curb = number(body, "curb_mass_kg", "body")
-    convention = body.get("mass_convention", "din")
-    if convention not in ("din", "eu"):
-        raise ConfigError(
-            "body.mass_convention", f"must be din (without driver) or eu (with driver), got {convention!r}"
-        )
-    driver = d.driver_mass_kg if convention == "din" else 0.0
+    curb = number(body, "curb_mass_kg", "body", ranges=RANGES)
+    driver = d.driver_mass_kg if mass_convention(body) == "din" else 0.0
     tractor_total = curb + driver
     sprung = tractor_total - sum(d.tractor_unsprung_axle_kg)
     if sprung <= 0.2 * tractor_total:
@@ -112,14 +103,15 @@ def truck_from_spec(spec: Mapping[str, Any], origin: str = "spec", d: TruckDefau
     )
 
     # ---- semitrailer ----
-    empty = number(trailer, "empty_mass_kg", "trailer", default=d.trailer_empty_mass_kg)
+    empty = number(trailer, "empty_mass_kg", "trailer", default=d.trailer_empty_mass_kg, ranges=RANGES)
     trailer_unsprung = 3 * d.trailer_unsprung_axle_kg
     if empty - trailer_unsprung <= 0.2 * empty:
         raise ConfigError("trailer.empty_mass_kg", f"{empty:g} kg is too light for the default trailer axles")
     payload_max = number(
-        trailer, "payload_max_kg", "trailer", default=d.max_gross_combination_mass_kg - tractor_total - empty
+        trailer, "payload_max_kg", "trailer", default=d.max_gross_combination_mass_kg - tractor_total - empty,
+        ranges=RANGES,
     )
-    payload = number(trailer, "payload_kg", "trailer", default=payload_max, allow_zero=True)
+    payload = number(trailer, "payload_kg", "trailer", default=payload_max, allow_zero=True, ranges=RANGES)
     if payload > payload_max + 1e-9:
         raise ConfigError("trailer.payload_kg", f"{payload:g} kg exceeds payload_max_kg {payload_max:g} kg")
 
@@ -149,18 +141,18 @@ def truck_from_spec(spec: Mapping[str, Any], origin: str = "spec", d: TruckDefau
         length_m=d.trailer_length_m,
     )
 
-    width = number(body, "width_m", "body", default=d.width_m)
-    height = number(body, "height_m", "body", default=d.height_m)
-    area = number(body, "frontal_area_m2", "body", default=width * height)
+    width = number(body, "width_m", "body", default=d.width_m, ranges=RANGES)
+    height = number(body, "height_m", "body", default=d.height_m, ranges=RANGES)
+    area = number(body, "frontal_area_m2", "body", default=width * height, ranges=RANGES)
     body_params = BodyParams(
         sprung_mass_kg=sprung,
         pitch_inertia_kgm2=sprung * d.tractor_pitch_gyration_m**2,
         cog_from_front_axle_m=d.tractor_cog_from_front_axle_m,
         cog_height_m=r + d.tractor_cog_above_wheel_centre_m,
         # the whole combination's drag: VECTO CdxA over the frontal area
-        cd=number(body, "cd", "body", default=d.cd_a_m2 / area),
+        cd=number(body, "cd", "body", default=d.cd_a_m2 / area, ranges=RANGES),
         frontal_area_m2=area,
-        length_m=number(body, "length_m", "body", default=d.length_m),
+        length_m=number(body, "length_m", "body", default=d.length_m, ranges=RANGES),
         width_m=width,
         height_m=height,
         payload_max_kg=payload_max,
@@ -169,9 +161,9 @@ def truck_from_spec(spec: Mapping[str, Any], origin: str = "spec", d: TruckDefau
         load_height_m=d.payload_height_m,
         load_pitch_radius_m=d.payload_pitch_radius_m,
     )
-    engine = engine_from_spec(eng, pt)
-    gearbox = gearbox_from_spec(tr, pt)
-    return Vehicle(
+    engine = engine_from_spec(eng, pt, RANGES)
+    gearbox = gearbox_from_spec(tr, pt, RANGES)
+    vehicle = Vehicle(
         name=name,
         category="truck_semitrailer",
         engine=engine,
@@ -186,5 +178,6 @@ def truck_from_spec(spec: Mapping[str, Any], origin: str = "spec", d: TruckDefau
         retarder_max_torque_nm=d.retarder_max_torque_nm,
         engine_brake_torque_nm=d.engine_brake_torque_nm,
         road_speed_limit_kmh=d.road_speed_limit_kmh,
-        sources=dict(spec.get("sources") or {}),
+        sources=sources,
     )
+    return check_vehicle(vehicle)

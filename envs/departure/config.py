@@ -7,7 +7,6 @@ its loads and grades inside the fitted domain of its coefficient file (:mod:`env
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
@@ -18,16 +17,19 @@ from envs.bounds import FittedUse, check_fitted_domains, check_mode, check_surfa
 from envs.categories import (
     DEFAULT_SURFACE_MU,
     DEFAULT_TRAFFIC_MIX,
+    G_MPS2,
+    MAX_SHARE,
     CategoryChoice,
     LoadDistribution,
     get_category,
-    number_or_pair,
     parse_load,
     parse_traffic_mix,
 )
-from envs.departure.observation import parse_features
+from envs.checks import boolean, choice, integer, interval, key_text, mapping, real, show
+from envs.departure.observation import EGO_FEATURES, parse_features
 from envs.departure.road import MANOEUVRES, SignalTiming
 from envs.departure.traffic import TrafficParams
+from envs.grade import GRADE_RANGE_PCT
 
 #: stock-mode ego bound and default nominal range [m/s²]: highway-env 1.12.1 ContinuousAction
 #: ``acceleration_range`` default (-5, 5) (envs/common/action.py)
@@ -36,12 +38,28 @@ STOCK_EGO_ACC_MPS2 = 5.0
 DISCRETE_LEVELS = (-1.0, -0.5, 0.0, 0.5, 1.0)
 #: highest accepted traffic flow per lane [veh/h]: the HCM base saturation flow
 MAX_FLOW_VPH = 1800.0
-#: accepted priority desired speeds [m/s]
+#: accepted priority desired speeds [m/s]: design range of the scene (3 m/s: crawling; 30 m/s =
+#: 108 km/h, above rural two-lane limits); engineering bound
 TRAFFIC_SPEED_RANGE_MPS = (3.0, 30.0)
-#: accepted queue lengths [vehicles]
+#: accepted queue lengths [vehicles]: design range (the approach holds four vehicles ahead of the ego)
 QUEUE_LENGTH_RANGE = (0, 4)
-#: accepted numbers of observed vehicles per lane
+#: accepted numbers of observed vehicles per lane: design range of the observation
 VEHICLES_PER_LANE_RANGE = (1, 8)
+#: bounds of ``nominal_acceleration_range_mps2`` [m/s²]: engineering bound, 2 g either way (no road
+#: vehicle accelerates or brakes harder)
+NOMINAL_RANGE_BOUNDS_MPS2 = (-2.0 * G_MPS2, 2.0 * G_MPS2)
+#: accepted simulation frequencies [Hz]; the policy frequency is 1 Hz .. the simulation frequency and
+#: divides it. Engineering bound: 100 Hz (10 ms frames) resolves every dynamics of the scene, and a policy
+#: step then costs at most 100 frames (about 0.1 s)
+SIMULATION_FREQUENCY_RANGE_HZ = (1, 100)
+#: longest accepted episode and signal wait [s]: engineering bound, one hour (a departure takes seconds)
+MAX_DURATION_S = 3600.0
+#: largest accepted |reward weight|: engineering bound; the default weights are at most 5, and beyond
+#: 10^3 one term swamps every other and value targets lose precision
+MAX_REWARD_WEIGHT = 1e3
+#: accepted ``reward.imposed_decel_threshold_mps2`` [m/s²]: from 0 up to the car brake capability
+#: (8 m/s², envs.categories)
+IMPOSED_DECEL_THRESHOLD_RANGE_MPS2 = (0.0, 8.0)
 
 
 @dataclass(frozen=True)
@@ -121,25 +139,21 @@ class DepartureSettings:
     @staticmethod
     def parse(config: Mapping[str, Any], registry: LimitsRegistry) -> DepartureSettings:
         """Validate ``config`` (all keys of :data:`DEFAULT_CONFIG`); ConfigError naming the first bad key."""
-        unknown = set(config) - set(DEFAULT_CONFIG)
-        if unknown:
-            raise ConfigError(sorted(unknown)[0], f"unknown config key; known: {sorted(DEFAULT_CONFIG)}")
+        check_config_keys(config)
         mode = check_mode(config["acceleration_limits"])
-        control = _choice(config, "control", ("stop_sign", "signal"))
-        action_type = _choice(config, "action_type", ("continuous", "discrete"))
-        action_mapping = _choice(config, "action_mapping", ("nominal", "feasible"))
+        control = choice("control", config["control"], ("stop_sign", "signal"))
+        action_type = choice("action_type", config["action_type"], ("continuous", "discrete"))
+        action_mapping = choice("action_mapping", config["action_mapping"], ("nominal", "feasible"))
         nominal_lo, nominal_hi = _nominal_range(config["nominal_acceleration_range_mps2"])
         manoeuvres = _manoeuvres(config["manoeuvre"])
         ego = _parse_ego(config["ego_category"], config["ego_load_kg"], registry, mode)
-        grade = _range("grade_pct", config["grade_pct"])
-        flow = _flow(config["traffic_flow_vph"])
+        grade = interval("grade_pct", config["grade_pct"], *GRADE_RANGE_PCT, "%", scalar=True)
+        flow = interval("traffic_flow_vph", config["traffic_flow_vph"], 0.0, MAX_FLOW_VPH, "veh/h", scalar=True)
         mix = _traffic_mix(config["traffic_mix"])
-        speed, (v_lo, v_hi) = float(config["traffic_speed_mps"]), TRAFFIC_SPEED_RANGE_MPS
-        if not v_lo <= speed <= v_hi:
-            raise ConfigError("traffic_speed_mps", f"{speed} is outside [{v_lo:g}, {v_hi:g}] m/s")
-        queue = _integer("queue_length", config["queue_length"], QUEUE_LENGTH_RANGE)
+        speed = real("traffic_speed_mps", config["traffic_speed_mps"], *TRAFFIC_SPEED_RANGE_MPS, "m/s")
+        queue = integer("queue_length", config["queue_length"], *QUEUE_LENGTH_RANGE)
         features = _features(config["observation_features"])
-        vehicles_per_lane = _vehicles_per_lane(config["vehicles_per_lane"])
+        vehicles_per_lane = integer("vehicles_per_lane", config["vehicles_per_lane"], *VEHICLES_PER_LANE_RANGE)
         reward = _reward(config["reward"])
         duration, sim_hz, policy_hz = _timing(config)
         wait = _signal_wait(config["signal_wait_s"])
@@ -164,41 +178,23 @@ class DepartureSettings:
             FittedUse(f"traffic_mix.{cat.name}", cat, load, mix_grades) for cat, load in self.mix.drawable()]
 
 
-def _choice(config: Mapping[str, Any], key: str, allowed: tuple[str, ...]) -> str:
-    value = config[key]
-    if value not in allowed:
-        raise ConfigError(key, f"{value!r} is not one of {allowed}")
-    return str(value)
-
-
-def _range(field: str, value: Any, lo_ok: float = -math.inf) -> tuple[float, float]:
-    """A number or ``[low, high]`` with ``lo_ok <= low <= high``, both finite."""
-    lo, hi = number_or_pair(field, value)
-    if not (math.isfinite(lo) and math.isfinite(hi)) or hi < lo or lo < lo_ok:
-        raise ConfigError(field, f"needs {lo_ok:g} <= low <= high (finite), got [{lo}, {hi}]")
-    return lo, hi
-
-
-def _integer(field: str, value: Any, allowed: tuple[int, int]) -> int:
-    """An integer (not a bool) in the closed range ``allowed``."""
-    if not isinstance(value, int) or isinstance(value, bool) or not allowed[0] <= value <= allowed[1]:
-        raise ConfigError(field, f"must be an integer in [{allowed[0]}, {allowed[1]}], got {value!r}")
-    return value
+def check_config_keys(config: Any) -> Mapping[str, Any]:
+    """``config`` if it is a mapping of known keys (:data:`DEFAULT_CONFIG`); ConfigError otherwise."""
+    if not isinstance(config, Mapping):
+        raise ConfigError("config", f"must be a mapping of config keys, got {show(config)}")
+    return mapping("", config, DEFAULT_CONFIG)
 
 
 def _nominal_range(value: Any) -> tuple[float, float]:
-    lo, hi = _range("nominal_acceleration_range_mps2", value)
+    lo, hi = interval("nominal_acceleration_range_mps2", value, *NOMINAL_RANGE_BOUNDS_MPS2, "m/s²")
     if not lo < 0.0 < hi:
         raise ConfigError("nominal_acceleration_range_mps2", "needs low < 0 < high")
     return lo, hi
 
 
 def _manoeuvres(value: Any) -> tuple[str, ...]:
-    if value == "random":
-        return MANOEUVRES
-    if value in MANOEUVRES:
-        return (value,)
-    raise ConfigError("manoeuvre", f"{value!r} is not one of {(*MANOEUVRES, 'random')}")
+    manoeuvre = choice("manoeuvre", value, (*MANOEUVRES, "random"))
+    return MANOEUVRES if manoeuvre == "random" else (manoeuvre,)
 
 
 def _parse_ego(cat_spec: Any, load_spec: Any, registry: LimitsRegistry, mode: str) -> CategoryChoice:
@@ -206,15 +202,15 @@ def _parse_ego(cat_spec: Any, load_spec: Any, registry: LimitsRegistry, mode: st
     if isinstance(cat_spec, str):
         shares = {cat_spec: 1.0}
     elif isinstance(cat_spec, Mapping) and cat_spec:
-        shares = {str(k): float(v) for k, v in cat_spec.items()}
+        shares = {get_category(k, f"ego_category.{key_text(k)}").name:
+                  real(f"ego_category.{key_text(k)}", v, 0.0, MAX_SHARE) for k, v in cat_spec.items()}
     else:
-        raise ConfigError("ego_category", f"must be 'V1'|'V2'|'V3' or {{'V1': p, ...}}, got {cat_spec!r}")
+        raise ConfigError("ego_category", f"must be 'V1'|'V2'|'V3' or {{'V1': p, ...}}, got {show(cat_spec)}")
+    random_load = isinstance(load_spec, str) and load_spec == "random"
     names, probs, loads = [], [], []
     for name, p in shares.items():
-        cat = get_category(name)
-        if not (math.isfinite(p) and p >= 0):
-            raise ConfigError(f"ego_category.{name}", f"probability must be >= 0, got {p}")
-        if load_spec == "random":
+        cat = get_category(name, "ego_category")
+        if random_load:
             hi = cat.max_load_kg
             if mode == "realistic" and p > 0:
                 hi = min(hi, registry.limits(cat.limits_key).domain("load_kg")[1])
@@ -230,17 +226,10 @@ def _parse_ego(cat_spec: Any, load_spec: Any, registry: LimitsRegistry, mode: st
     return CategoryChoice(tuple(names), tuple(p / total for p in probs), tuple(loads))
 
 
-def _flow(value: Any) -> tuple[float, float]:
-    flow = _range("traffic_flow_vph", value, 0.0)
-    if flow[1] > MAX_FLOW_VPH:
-        raise ConfigError("traffic_flow_vph", "above 1800 veh/h per lane (HCM base saturation flow)")
-    return flow
-
-
 def _traffic_mix(spec: Any) -> CategoryChoice:
     """Shares or ``{"share": p, "load_kg": ...}`` per category; a bare share gets the default loads."""
     if not isinstance(spec, Mapping):
-        raise ConfigError("traffic_mix", f"must be a dict keyed by category, got {spec!r}")
+        raise ConfigError("traffic_mix", f"must be a mapping keyed by category, got {show(spec)}")
     return parse_traffic_mix({
         k: (v if isinstance(v, Mapping)
             else {"share": v, "load_kg": DEFAULT_TRAFFIC_MIX.get(k, {}).get("load_kg", 0.0)})
@@ -248,44 +237,27 @@ def _traffic_mix(spec: Any) -> CategoryChoice:
 
 
 def _features(spec: Any) -> tuple[str, ...]:
-    if not isinstance(spec, Mapping):
-        raise ConfigError("observation_features", "must be a dict feature -> bool")
-    try:
-        return parse_features(spec)
-    except KeyError as err:
-        raise ConfigError(f"observation_features.{err.args[0]}", "unknown ego feature") from None
-
-
-def _vehicles_per_lane(value: Any) -> int:
-    lo, hi = VEHICLES_PER_LANE_RANGE
-    if not isinstance(value, int) or not lo <= value <= hi:
-        raise ConfigError("vehicles_per_lane", f"must be an integer in [{lo}, {hi}], got {value!r}")
-    return value
+    spec = mapping("observation_features", spec, EGO_FEATURES)
+    return parse_features({k: boolean(f"observation_features.{k}", v) for k, v in spec.items()})
 
 
 def _reward(spec: Any) -> RewardWeights:
-    if not isinstance(spec, Mapping):
-        raise ConfigError("reward", "must be a dict of weights")
-    bad = set(spec) - set(_REWARD_KEYS)
-    if bad:
-        raise ConfigError(f"reward.{sorted(bad)[0]}", f"unknown weight; known: {list(_REWARD_KEYS)}")
-    return RewardWeights(**{k: float(v) for k, v in spec.items()})
+    spec = mapping("reward", spec, _REWARD_KEYS)
+    ranges = {"imposed_decel_threshold_mps2": IMPOSED_DECEL_THRESHOLD_RANGE_MPS2}
+    return RewardWeights(**{k: real(f"reward.{k}", v, *ranges.get(k, (-MAX_REWARD_WEIGHT, MAX_REWARD_WEIGHT)))
+                            for k, v in spec.items()})
 
 
 def _timing(config: Mapping[str, Any]) -> tuple[float, int, int]:
     """(duration [s], simulation frequency [Hz], policy frequency [Hz])."""
-    duration = float(config["duration_s"])
-    sim_hz, policy_hz = config["simulation_frequency"], config["policy_frequency"]
-    if not (isinstance(sim_hz, int) and isinstance(policy_hz, int) and policy_hz > 0 and sim_hz % policy_hz == 0):
-        raise ConfigError("simulation_frequency", "must be an integer multiple of policy_frequency")
-    if not duration * policy_hz >= 1:
-        raise ConfigError("duration_s", "must last at least one policy step")
+    sim_hz = integer("simulation_frequency", config["simulation_frequency"], *SIMULATION_FREQUENCY_RANGE_HZ)
+    policy_hz = integer("policy_frequency", config["policy_frequency"], 1, sim_hz)
+    if sim_hz % policy_hz:
+        raise ConfigError("simulation_frequency", f"{sim_hz} Hz is not a multiple of policy_frequency {policy_hz} Hz")
+    duration = real("duration_s", config["duration_s"], 1.0 / policy_hz, MAX_DURATION_S, "s")
     return duration, sim_hz, policy_hz
 
 
 def _signal_wait(value: Any) -> tuple[float, float]:
-    wait = _range("signal_wait_s", value, 0.0)
     timing = SignalTiming(0.0)
-    if wait[0] < timing.yellow_s + timing.all_red_s:
-        raise ConfigError("signal_wait_s", f"must be >= {timing.yellow_s + timing.all_red_s} s (yellow + all red)")
-    return wait
+    return interval("signal_wait_s", value, timing.yellow_s + timing.all_red_s, MAX_DURATION_S, "s", scalar=True)

@@ -17,6 +17,7 @@ from gymnasium import spaces
 
 from dynamics.errors import ConfigError
 from envs.accel_limits import LimitsRegistry
+from envs.action_check import check_action
 from envs.bounds import VehicleBound
 from envs.categories import CATEGORIES, VehicleCategory
 from envs.departure.arrivals import PriorityArrivals
@@ -26,6 +27,7 @@ from envs.departure.config import (
     SPACE_KEYS,
     STOCK_EGO_ACC_MPS2,
     DepartureSettings,
+    check_config_keys,
 )
 from envs.departure.metrics import EpisodeMetrics, StepTally, step_reward
 from envs.departure.observation import OBS_BOUND, ObservationLayout, build_observation, observation_size
@@ -68,6 +70,8 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     so the command can exceed what the vehicle can do; ``"feasible"``: the same piecewise-linear map
     onto the *current* feasible range [braking bound, a_max(v)], recomputed every frame, so u = 1 is
     always "full throttle". Both: u = 0 -> 0 m/s². The command is then clipped to the bounds (below).
+    An action outside the action space (wrong shape, dtype, NaN, out of [-1, 1], None, ...) is refused
+    with :class:`envs.action_check.ActionError` before anything moves.
 
     **Bounds** (``acceleration_limits``): ``"realistic"``: above a_max(v, grade, load) of the ego's
     category (``dynamics.load_limits``), below -(min(b_brake, mu g cos a) + g sin a) (see
@@ -132,11 +136,11 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     def __init__(self, config: dict[str, Any] | None = None, render_mode: str | None = None) -> None:
         super().__init__()
         self.render_mode = render_mode
-        self._registry = LimitsRegistry(dict((config or {}).get("limits_files") or {}))
-        self.config: dict[str, Any] = copy.deepcopy(DEFAULT_CONFIG)
-        self.config.update(copy.deepcopy(config or {}))
+        candidate = {**DEFAULT_CONFIG, **check_config_keys({} if config is None else config)}
+        self._registry = LimitsRegistry(candidate["limits_files"])
         #: settings of the next episode (``set_conditions`` replaces them)
-        self._settings = DepartureSettings.parse(self.config, self._registry)
+        self._settings = DepartureSettings.parse(candidate, self._registry)
+        self.config: dict[str, Any] = copy.deepcopy(candidate)
         #: settings of the running episode
         self._active = self._settings
         n_obs = observation_size(self._settings.features, self._settings.vehicles_per_lane)
@@ -169,13 +173,12 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
         for key in kwargs:
             if key in SPACE_KEYS:
                 raise ConfigError(key, "changes the observation/action space; make a new env instead")
-        candidate = copy.deepcopy(self.config)
-        candidate.update(copy.deepcopy(kwargs))
+        candidate = {**self.config, **check_config_keys(kwargs)}
         registry = self._registry
         if "limits_files" in kwargs:
-            registry = LimitsRegistry(dict(kwargs["limits_files"] or {}))
+            registry = LimitsRegistry(kwargs["limits_files"])
         settings = DepartureSettings.parse(candidate, registry)
-        self.config, self._settings, self._registry = candidate, settings, registry
+        self.config, self._settings, self._registry = copy.deepcopy(candidate), settings, registry
 
     @property
     def acceleration_limits(self) -> str:
@@ -240,6 +243,7 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     # ---------------------------------------------------------------- stepping
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         self._require_ego()
+        check_action(self.action_space, action)
         self._u = self._action_level(action)
         tally = self._simulate()
         reward = self._reward(tally)
@@ -253,10 +257,9 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
         return self.ego
 
     def _action_level(self, action: Any) -> float:
-        """The action as u in [-1, 1] (a non-finite continuous action counts as 0)."""
+        """The action (checked by :func:`envs.action_check.check_action`) as u in [-1, 1]."""
         if self._active.action_type == "continuous":
-            u = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
-            return min(1.0, max(-1.0, u)) if math.isfinite(u) else 0.0
+            return float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
         return DISCRETE_LEVELS[int(action)]
 
     def _simulate(self) -> StepTally:

@@ -9,7 +9,8 @@ import sys
 import pytest
 import yaml
 
-from agents.train_config import config_from_dict
+from agents.train import REPO, train
+from agents.train_config import config_from_dict, load_train_config
 from dynamics.errors import ConfigError
 
 TINY = {
@@ -30,12 +31,39 @@ TINY = {
 @pytest.mark.parametrize(
     ("change", "field"),
     [({"algo": "a2c"}, "algo"), ({"total_timesteps": 0}, "total_timesteps"), ({"vec_env": "threads"}, "vec_env"),
-     ({"colour": 1}, "colour"), ({"env_id": None}, "env_id")],
+     ({"colour": 1}, "colour"), ({"env_id": None}, "env_id"), ({"policy": "MagicPolicy"}, "policy"),
+     ({"env_id": "os:system"}, "env_id"), ({"env_id": "CartPole-v1"}, "env_id"), ({"n_envs": 1_000_000}, "n_envs"),
+     ({"hyperparams": {"learning_rate": float("nan")}}, "hyperparams.learning_rate"),
+     ({"hyperparams": {"batch_size": 0}}, "hyperparams.batch_size"),
+     ({"hyperparams": {"gamma": 1.5}}, "hyperparams.gamma"), ({"hyperparams": {"seed": 1}}, "hyperparams.seed"),
+     ({"hyperparams": {"n_steps": 1}, "n_envs": 1}, "hyperparams.n_steps"),
+     ({"hyperparams": {"policy_kwargs": {"activation_fn": "os.system"}}}, "hyperparams.policy_kwargs.activation_fn"),
+     ({"hyperparams": {"policy_kwargs": {"net_arch": [64, 10**6]}}}, "hyperparams.policy_kwargs.net_arch[1]"),
+     ({"algo": "dqn", "hyperparams": {"buffer_size": 10**9}}, "hyperparams.buffer_size"),
+     ({"algo": "sac", "hyperparams": {"ent_coef": "auto_-1"}}, "hyperparams.ent_coef"),
+     ({"normalize": {"obs": "yes"}}, "normalize.obs"), ({"name": "../x"}, "name"), ({"seed": -1}, "seed"),
+     ({"eval": {"episodes": 0}}, "eval.episodes"), ({"eval": {"every": 1}}, "eval.every"),
+     ({"monitor_keywords": "is_success"}, "monitor_keywords"),
+     ({"env_kwargs": {"max_episode_steps": 5}}, "env_kwargs.max_episode_steps"),
+     ({"env_kwargs": {"config": {"duration": float("inf")}}}, "config")],
 )
 def test_bad_training_config_names_the_field(change, field):
     with pytest.raises(ConfigError) as err:
         config_from_dict({**TINY, **change})
     assert err.value.field == field
+
+
+@pytest.mark.parametrize("path", sorted((REPO / "configs" / "train").glob("*.yaml")), ids=lambda p: p.stem)
+def test_every_shipped_training_file_is_accepted(path):
+    cfg = load_train_config(path)
+    assert cfg.name == path.stem and cfg.gym_id == f"envs:{cfg.env_id}"
+
+
+def test_algorithm_and_action_space_mismatch_is_refused_before_anything_is_written(tmp_path):
+    cfg = config_from_dict({**TINY, "algo": "sac", "hyperparams": {}})  # HighwayFast has discrete actions
+    with pytest.raises(ConfigError) as err:
+        train(cfg, runs_dir=tmp_path / "runs", progress_bar=False)
+    assert err.value.field == "algo" and not (tmp_path / "runs").exists()
 
 
 def maxaccel(*args: str) -> subprocess.CompletedProcess:
@@ -52,8 +80,10 @@ def test_train_resume_and_evaluate(tmp_path):
     meta = json.loads((out / "run.json").read_text())
     assert meta["seed"] == 3 and meta["timesteps"] == 64 and meta["algo"] == "ppo"
     assert meta["code_version"] and "stable_baselines3" in meta["libraries"]
+    assert meta["policy"]["format"] == "maxaccel-policy/1" and (out / "policy.pt").is_file()
     assert (out / "vecnormalize.pkl").is_file() and (out / "eval" / "evaluations.npz").is_file()
-    assert (out / "checkpoints" / "ppo_64_steps.zip").is_file()
+    assert {p.name for p in (out / "checkpoints").iterdir()} == {"ppo_32_steps.json", "ppo_32_steps.pt",
+                                                                 "ppo_64_steps.json", "ppo_64_steps.pt"}
     again = maxaccel("train", "--config", str(cfg), "--runs-dir", str(runs), "--no-progress", "--seed", "3")
     assert again.returncode == 2 and "--resume" in again.stderr
     resumed = maxaccel("train", "--config", str(cfg), "--runs-dir", str(runs), "--no-progress", "--seed", "3",

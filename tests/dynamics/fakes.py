@@ -93,3 +93,18 @@ def simulate_speed_up(vehicle, slope_deg=0.0, load_kg=0.0, surface="dry_asphalt"
         "wall_s": time.perf_counter() - t0,
     }
     return FakeResult(series, summary)
+
+
+def simulate_vehicle(vehicle, slope_deg=0.0, load_kg=0.0, surface="dry_asphalt", integrator="compiled"):
+    """The fake simulator driven by a real :class:`dynamics.Vehicle`: its mass and payload, so that
+    two spec sheets of one name give different runs (the sweep key test)."""
+    fake = FakeVehicle(vehicle.name, vehicle.category, vehicle.payload_max_kg, vehicle.mass_without_load_kg)
+    return simulate_speed_up(fake, slope_deg, load_kg, surface, integrator)
+
+
+def simulate_unphysical(vehicle, slope_deg=0.0, load_kg=0.0, surface="dry_asphalt", integrator="compiled"):
+    """The fake simulator whose uphill runs violate the energy balance (flagged as the real one would)."""
+    result = simulate_speed_up(vehicle, slope_deg, load_kg, surface, integrator)
+    residual = 0.2 if slope_deg > 0 else 1e-8
+    result.summary.update(energy_residual_rel=residual, energy_residual_ok=residual <= 1e-3)
+    return result

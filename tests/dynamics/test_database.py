@@ -113,6 +113,7 @@ def _sweep_cmd(db: Path, grid: Path, workers: int) -> list[str]:
         "fakes:simulate_speed_up",
         "--loader",
         "fakes:load_vehicle",
+        "--allow-import",
     ]
 
 
@@ -177,3 +178,19 @@ def test_kill_9_mid_sweep_then_resume_loses_no_finished_run_and_adds_no_duplicat
     assert database.count_duplicates(conn) == 0
     assert keys_before <= {r[0] for r in conn.execute("SELECT params_sha256 FROM runs")}
     assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+
+
+def test_three_concurrent_sweeps_creating_one_database_lose_nothing_and_duplicate_nothing(tmp_path):
+    grid = tmp_path / "c.yaml"
+    grid.write_text(
+        "name: c\ncategory: V1\nvehicle: fake_car\nblocks:\n"
+        "  - {name: fit, surface: [dry_asphalt], slope_deg: {start: -6, stop: 8, step: 1}, load_kg: [0, 250]}\n"
+    )
+    db = tmp_path / "new" / "c.db"  # none of them finds a database: all three race to create it
+    procs = [subprocess.Popen(_sweep_cmd(db, grid, 1), cwd=REPO, env=_env("0.02"), stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for _ in range(3)]
+    outs = [p.communicate(timeout=120) for p in procs]
+    assert [p.returncode for p in procs] == [0, 0, 0], [o[1] for o in outs]
+    conn = database.connect(db, create=False)
+    assert conn.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == 30
+    assert database.count_duplicates(conn) == 0

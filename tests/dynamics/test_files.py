@@ -62,3 +62,15 @@ def test_output_paths_are_checked_without_writing(tmp_path: Path) -> None:
     before = sorted(p.name for p in tmp_path.iterdir())
     assert check_output_path(tmp_path / "new" / "out.json", "--out") == tmp_path / "new" / "out.json"
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_config_errors_survive_a_process_boundary() -> None:
+    import pickle
+
+    err = pickle.loads(pickle.dumps(ConfigError("--out", "cannot write")))
+    assert (err.field, err.problem, str(err)) == ("--out", "cannot write", "--out: cannot write")
+
+
+def test_an_overlong_output_name_is_one_config_error(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match="--out"):
+        check_output_path(tmp_path / ("x" * 300) / "y.json", "--out")

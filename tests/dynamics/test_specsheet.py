@@ -148,36 +148,39 @@ def _engine_spec(**extra):
 
 
 def test_engine_inertia_follows_the_co2mpas_displacement_formula():
+    from dynamics.vehicle import plausibility
     from dynamics.vehicle.defaults import PASSENGER_CAR
     from dynamics.vehicle.spec_fields import engine_from_spec
 
-    diesel = engine_from_spec(_engine_spec(displacement_cc=1500.0), PASSENGER_CAR)
-    petrol = engine_from_spec(_engine_spec(fuel="petrol", displacement_cc=1500.0), PASSENGER_CAR)
+    def engine(**extra):
+        return engine_from_spec(_engine_spec(**extra), PASSENGER_CAR, plausibility.PASSENGER_CAR)
+
+    diesel = engine(displacement_cc=1500.0)
+    petrol = engine(fuel="petrol", displacement_cc=1500.0)
     assert diesel.inertia_kgm2 == pytest.approx((0.05 + 0.1 * 1.5) * 2.0)
     assert petrol.inertia_kgm2 == pytest.approx(0.05 + 0.1 * 1.5)
     # no displacement: the category's fixed value; an explicit inertia always wins
-    assert engine_from_spec(_engine_spec(), PASSENGER_CAR).inertia_kgm2 == PASSENGER_CAR.engine_inertia_kgm2
-    assert engine_from_spec(_engine_spec(displacement_cc=None), PASSENGER_CAR).inertia_kgm2 == (
-        PASSENGER_CAR.engine_inertia_kgm2
-    )
-    given = engine_from_spec(_engine_spec(displacement_cc=1500.0, inertia_kgm2=0.42), PASSENGER_CAR)
-    assert given.inertia_kgm2 == 0.42
+    assert engine().inertia_kgm2 == PASSENGER_CAR.engine_inertia_kgm2
+    assert engine(displacement_cc=None).inertia_kgm2 == PASSENGER_CAR.engine_inertia_kgm2
+    assert engine(displacement_cc=1500.0, inertia_kgm2=0.42).inertia_kgm2 == 0.42
 
 
 @pytest.mark.parametrize("bad", [-1200.0, 0.0, float("nan"), "1.2 l", 1.6, 45_000.0])
 def test_bad_displacement_names_the_field(bad):
+    from dynamics.vehicle import plausibility
     from dynamics.vehicle.defaults import PASSENGER_CAR
     from dynamics.vehicle.spec_fields import engine_from_spec
 
     with pytest.raises(ConfigError, match="engine.displacement_cc"):
-        engine_from_spec(_engine_spec(displacement_cc=bad), PASSENGER_CAR)
+        engine_from_spec(_engine_spec(displacement_cc=bad), PASSENGER_CAR, plausibility.PASSENGER_CAR)
 
 
 def test_truck_engine_inertia_uses_vectos_formula_with_a_displacement():
+    from dynamics.vehicle import plausibility
     from dynamics.vehicle.defaults_truck import TRUCK_SEMITRAILER, powertrain_view
     from dynamics.vehicle.spec_fields import engine_from_spec
 
     eng = _engine_spec(max_power_kw=338.0, max_power_rpm=1800.0, max_torque_nm=2300.0, max_torque_rpm=1100.0,
                        displacement_cc=12_800.0)
-    inertia = engine_from_spec(eng, powertrain_view(TRUCK_SEMITRAILER)).inertia_kgm2
+    inertia = engine_from_spec(eng, powertrain_view(TRUCK_SEMITRAILER), plausibility.TRUCK_SEMITRAILER).inertia_kgm2
     assert inertia == pytest.approx(1.3 + 0.41 + 0.27 * 12.8)

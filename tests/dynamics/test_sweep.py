@@ -98,7 +98,7 @@ def test_failed_runs_are_reported_not_written_and_retried_later(tmp_path, small_
     assert rep2.n_written == 3 and rep2.n_failed == 0
 
 
-FAKE = ["--simulate", "fakes:simulate_speed_up", "--loader", "fakes:load_vehicle"]
+FAKE = ["--simulate", "fakes:simulate_speed_up", "--loader", "fakes:load_vehicle", "--allow-import"]
 
 
 def test_commands_sweep_export_fit_table1_on_a_fake_database(tmp_path, small_grid, capsys):

@@ -43,13 +43,16 @@ def test_scalar_amax_handles_permuted_and_missing_axes(limits_files):
         assert ev(v, s) == pytest.approx(float(perm.a_max(v, s, 123.0)), abs=1e-12)
 
 
-def test_registry_loads_lazily_and_caches(limits_files):
-    reg = LimitsRegistry(limits_files)
-    assert reg._limits == {}
-    a = reg.limits("V3")
+def test_registry_loads_given_files_at_once_packaged_ones_lazily_and_caches(limits_files):
+    reg = LimitsRegistry({"V3": limits_files["V3"]})
     assert list(reg._limits) == ["V3"]
+    a = reg.limits("V3")
     assert reg.limits("V3") is a
     assert reg.evaluator("V3", 100.0) is reg.evaluator("V3", 100.0)
+    packaged = LimitsRegistry({})
+    assert packaged._limits == {}
+    packaged.limits("V2")
+    assert list(packaged._limits) == ["V2"]
 
 
 def test_registry_missing_packaged_file_gives_config_error(monkeypatch):
