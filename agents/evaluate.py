@@ -21,9 +21,10 @@ key                        unit   definition
 ``collision_ci95``         [0, 1] 95 % Wilson score interval of ``collision_rate``
 ``red_violation_rate``     [0, 1] share of episodes with ``red_light_violation``
 ``timeout_rate``           [0, 1] share of episodes that ended truncated (time limit reached)
-``time_to_clear_s``        s      mean over the *successful* episodes of ``time_to_clear_s`` (start
-                                  until the ego's rear passes the end of the junction area; a
-                                  successful episode has always cleared, so no value is censored)
+``time_to_clear_s``        s      mean over the *successful* episodes of the time from the start
+                                  until the ego's rear passes the end of the junction area (the env's
+                                  ``clear_or_elapsed_s`` where ``cleared``; a successful episode has
+                                  always cleared, so no value is censored)
 ``max_decel_imposed_mps2`` m/s²   mean over episodes of ``max_decel_imposed_mps2`` (largest
                                   deceleration of a priority vehicle attributable to the ego, 0 if none)
 ``jerk_rms``               m/s³   mean over episodes of the ego's RMS jerk ``jerk_rms``
@@ -34,8 +35,8 @@ key                        unit   definition
 
 **Missing values** are NaN: a metric the env does not report (e.g. ``jerk_rms`` of a highway env),
 a mean with no episode to average (``time_to_clear_s`` without a success), and per episode
-``time_to_clear_s`` of an ego that never cleared (the env reports the elapsed time there, flagged by
-``cleared``). :func:`to_json` writes NaN as ``null``.
+``time_to_clear_s`` of an ego that never cleared (the env's censored ``clear_or_elapsed_s`` holds the
+elapsed time there, flagged by ``cleared``). :func:`to_json` writes NaN as ``null``.
 """
 
 from __future__ import annotations
@@ -81,7 +82,7 @@ def _episode_result(seed: int, info: Mapping[str, Any], truncated: bool, steps: 
     return EpisodeResult(
         seed=seed, success=bool(info.get("is_success", False)), crashed=bool(info.get("crashed", False)),
         red_light_violation=bool(info.get("red_light_violation", False)), truncated=truncated,
-        time_to_clear_s=_float(info, "time_to_clear_s") if info.get("cleared", True) else math.nan,
+        time_to_clear_s=_float(info, "clear_or_elapsed_s") if info.get("cleared", True) else math.nan,
         max_decel_imposed_mps2=_float(info, "max_decel_imposed_mps2"), jerk_rms=_float(info, "jerk_rms"),
         steps=steps, steps_at_bound=steps_at_bound, episode_return=episode_return,
     )

@@ -14,7 +14,7 @@ Example::
     eval: {freq_steps: 10000, episodes: 20, env_kwargs: {}}
     checkpoint_freq_steps: 20000
     seed: 0
-    monitor_keywords: [is_success, crashed, time_to_clear_s, max_decel_imposed_mps2, jerk_rms]
+    monitor_keywords: [is_success, crashed, clear_or_elapsed_s, max_decel_imposed_mps2, jerk_rms]
 
 Every key, every hyperparameter of :data:`HYPERPARAMS` and every policy kwarg of
 :data:`POLICY_KWARGS` is checked for its type and range before anything is built, so a bad file is
@@ -42,7 +42,7 @@ ALGOS = ("ppo", "sac", "dqn")
 VEC_ENVS = ("subproc", "dummy")
 #: SB3 policy names accepted; the safe policy format rebuilds exactly these (vector observations)
 POLICIES = ("MlpPolicy",)
-DEFAULT_MONITOR_KEYWORDS = ("is_success", "crashed", "time_to_clear_s", "max_decel_imposed_mps2", "jerk_rms")
+DEFAULT_MONITOR_KEYWORDS = ("is_success", "crashed", "clear_or_elapsed_s", "max_decel_imposed_mps2", "jerk_rms")
 _KEYS = (
     "env_id", "env_kwargs", "algo", "policy", "total_timesteps", "n_envs", "vec_env", "normalize",
     "hyperparams", "eval", "checkpoint_freq_steps", "seed", "monitor_keywords", "name",

@@ -116,9 +116,10 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     ``ego_clear_time_s`` (per lane: time the ego needs from rest at the stop line at full throttle
     to clear that lane's conflict area; computed at reset), ``leader_gap_m``, ``traffic_crashes``,
     ``elapsed_s``; and with running values, final at the last step: ``is_success`` (arrived at the
-    configured exit), ``crashed``, ``red_light_violation``, ``time_to_clear_s`` (from the start
+    configured exit), ``crashed``, ``red_light_violation``, ``clear_or_elapsed_s`` (from the start
     until the ego's rear passed the end of the junction area; **if never, the elapsed episode time**,
-    a censored value: check ``cleared``), ``cleared`` (bool),
+    a censored value: check ``cleared``; the evaluation metric ``time_to_clear_s`` is defined in
+    :mod:`agents.evaluate`), ``cleared`` (bool),
     ``max_decel_imposed_mps2`` (largest deceleration of a priority vehicle attributable to the
     ego, positive, 0 if none), ``jerk_rms`` (ego, m/s³, over all frames so far).
 

@@ -61,8 +61,9 @@ class EpisodeMetrics:
             "crashed": bool(self.crashed),
             "red_light_violation": bool(self.red_light_violation),
             "cleared": cleared,
-            # never cleared: the elapsed episode time (censored; NaN would break gymnasium's checker)
-            "time_to_clear_s": float(self.time_to_clear_s if cleared else t_s),
+            # never cleared: the elapsed episode time, a censored value of its own name (NaN would
+            # break gymnasium's reset-determinism check); the metric time_to_clear_s is agents.evaluate's
+            "clear_or_elapsed_s": float(self.time_to_clear_s if cleared else t_s),
             "max_decel_imposed_mps2": float(self.max_imposed_decel_mps2),
             "jerk_rms": self.jerk_rms_mps3,
         }

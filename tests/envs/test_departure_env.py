@@ -14,7 +14,7 @@ from dynamics.errors import ConfigError
 from envs.departure import IntersectionDepartureEnv
 
 ENV_ID = "maxaccel/IntersectionDeparture-v0"
-TERMINAL_KEYS = ("is_success", "crashed", "time_to_clear_s", "max_decel_imposed_mps2", "jerk_rms")
+TERMINAL_KEYS = ("is_success", "crashed", "clear_or_elapsed_s", "max_decel_imposed_mps2", "jerk_rms")
 STEP_KEYS = ("accel_at_bound", "applied_acceleration_mps2", "command_acceleration_mps2")
 
 
@@ -82,7 +82,7 @@ def test_info_keys_every_step_and_types():
         done = te or tr
     assert tr and not te  # holding at the line: truncated at duration
     assert info["is_success"] is False and not info["cleared"]
-    assert info["time_to_clear_s"] == pytest.approx(3.0)  # never cleared: the episode time
+    assert info["clear_or_elapsed_s"] == pytest.approx(3.0)  # never cleared: the episode time
 
 
 def test_arrival_terminates_with_success_on_an_empty_road():
@@ -93,7 +93,7 @@ def test_arrival_terminates_with_success_on_an_empty_road():
         obs, r, te, tr, info = env.step(np.array([1.0], np.float32))
         done = te or tr
     assert te and info["is_success"] and not info["crashed"]
-    assert 0.0 < info["time_to_clear_s"] < info["elapsed_s"]
+    assert 0.0 < info["clear_or_elapsed_s"] < info["elapsed_s"]
     assert info["jerk_rms"] > 0.0 and info["max_decel_imposed_mps2"] == 0.0
 
 

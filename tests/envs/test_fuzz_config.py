@@ -242,9 +242,11 @@ def _check_actions(env: gym.Env[Any, Any], good: Any, bad: Any) -> None:
     assert err.value.field == "action"
     assert _clock(env) == clock  # nothing moved
     start = time.perf_counter()
-    _, reward, _, _, _ = env.step(good)
+    _, reward, terminated, truncated, _ = env.step(good)
     assert time.perf_counter() - start < STEP_TIME_LIMIT_S
     assert math.isfinite(float(reward))
+    if terminated or truncated:
+        env.reset()
 
 
 @pytest.mark.parametrize("case", ACTION_CASES, ids=[f"{e}-{c}" for e, c in ACTION_CASES])
