@@ -34,6 +34,7 @@ COMMANDS: dict[str, str] = {
     "evaluate": "agents.commands.evaluate",
     "experiment": "agents.commands.experiment",
     "baselines": "agents.commands.baselines",
+    "audit-limits": "agents.commands.audit_limits",
 }
 
 

@@ -455,10 +455,11 @@ VARIABLE_RULES: dict[str, tuple[str, float, float]] = {
     "slope_deg": ("deg", -45.0, 45.0),
     "load_kg": ("kg", 0.0, 100_000.0),
 }
-#: a_max [m/s²] must lie in this range everywhere on a file's domain. Lower: free fall (no
-#: full-throttle acceleration is below -g); upper: 2 g, above the quickest production car's average
-#: 0-100 km/h acceleration (Rimac Nevera, manufacturer's 1.85 s ⇒ 15 m/s²). Engineering bounds.
-PLAUSIBLE_A_MAX_MPS2 = (-9.81, 20.0)
+#: a_max [m/s²] must lie in this range everywhere on a file's domain. Lower: -g, free fall: no vehicle
+#: at full throttle decelerates faster than gravity pulls on the steepest grade. Upper: 15 m/s², about
+#: 1.5 g, the traction limit mu g of the highest friction the environments accept (mu 1.5) and above the
+#: quickest production cars' average 0-100 km/h acceleration. Engineering bounds.
+PLAUSIBLE_A_MAX_MPS2 = (-9.81, 15.0)
 #: the highest polynomial degree per axis a file may carry (Table 1 uses at most 8)
 MAX_DEGREE = 20
 #: a variable's scale must lie within this factor of its domain's half-width (ours: exactly 1)

@@ -26,8 +26,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dynamics.errors import ConfigError
-from dynamics.limits import AccelerationLimits, load_limits
-from envs.categories import CATEGORIES, G_MPS2
+from dynamics.limits import PLAUSIBLE_A_MAX_MPS2, AccelerationLimits, load_limits
+from envs.categories import CATEGORIES
 from envs.checks import mapping, show
 
 _CANONICAL = ("v_mps", "slope_deg", "load_kg")
@@ -103,11 +103,6 @@ class ScalarAmax:
         return acc
 
 
-#: a_max [m/s²] accepted anywhere on a coefficient file's domain. Lower: -g, free fall: no vehicle at
-#: full throttle decelerates faster than gravity pulls on the steepest grade. Upper: 15 m/s², about
-#: 1.5 g, the traction limit mu g of the highest accepted friction (SURFACE_MU_RANGE: 1.5) and above the
-#: quickest production cars' average 0-100 km/h acceleration (~12 m/s² for 2.3 s). Engineering bounds.
-PLAUSIBLE_A_MAX_MPS2 = (-G_MPS2, 15.0)
 #: the largest sum of |coefficient| x |u|^power over a file's domain [m/s²]. The sum bounds |a_max|
 #: everywhere on the domain, so an evaluation can neither overflow nor lose all its digits; the
 #: packaged fits have 4-21 m/s². Engineering bound (10^6: far above any usable fit).
@@ -197,8 +192,9 @@ class LimitsRegistry:
         origin = f"packaged limits {key}" if given is None else given
         if lim.category != key:
             raise ConfigError(field, f"{origin} is a coefficient file of category {show(lim.category)}, not {key}")
-        if lim.spline is not None:
-            raise ConfigError(field, f"{origin}: the envs evaluate the power basis (Eq. 3) only, not gear_spline")
+        basis = lim.meta.get("basis", "power")
+        if basis != "power":
+            raise ConfigError(field, f"{origin}: the envs evaluate the power basis (Eq. 3) only, not {show(basis)}")
         check_plausible(lim, field, origin)
         return lim
 

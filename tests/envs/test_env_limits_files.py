@@ -78,10 +78,24 @@ def test_a_folder_is_refused(tmp_path):
     assert _refused("maxaccel/Intersection-v0", {"V1": str(tmp_path)}).field == "limits_files.V1"
 
 
-def test_gear_spline_file_is_refused_the_envs_evaluate_the_power_basis():
-    path = REPO / "dynamics" / "data" / "limits_v1_gear_spline.json"
-    err = _refused("maxaccel/HighwayFast-v0", {"V1": str(path)})
-    assert err.field == "limits_files.V1" and "power basis" in err.problem
+def _table_file(path: Path) -> str:
+    """A valid ``table``-basis V1 file (a constant 1 m/s² on a 2 x 2 x 2 x 2 grid)."""
+    axes = {"v_mps": [0.0, 40.0], "slope_deg": [-6.0, 10.0], "load_kg": [0.0, 440.0], "surface_mu": [0.1, 1.0]}
+    units = {"v_mps": "m/s", "slope_deg": "deg", "load_kg": "kg"}
+    return _write(path, {
+        "schema": "maxaccel.limits", "schema_version": 1, "category": "V1", "vehicle": "x", "model_version": "m",
+        "basis": "table", "degrees": [1, 1, 1], "coefficients": np.ones((2, 2, 2, 2)).tolist(),
+        "variables": [{"name": n, "unit": u, "domain": axes[n], "center": 0.0, "scale": 1.0} for n, u in units.items()],
+        "table": {**axes, "mass_kg": 1500.0}})
+
+
+@pytest.mark.parametrize("basis", ["gear_spline", "table"])
+def test_other_bases_are_refused_the_envs_evaluate_the_power_basis(basis, tmp_path):
+    path = (str(REPO / "dynamics" / "data" / "limits_v1_gear_spline.json") if basis == "gear_spline"
+            else _table_file(tmp_path / "table.json"))
+    assert limits_from_dict(json.loads(Path(path).read_text())).meta["basis"] == basis  # a valid file
+    err = _refused("maxaccel/HighwayFast-v0", {"V1": path})
+    assert err.field == "limits_files.V1" and "power basis" in err.problem and basis in err.problem
 
 
 def test_implausible_a_max_is_refused(tmp_path):
