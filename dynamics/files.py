@@ -55,7 +55,16 @@ def _check_depth(value: Any, field: str) -> None:
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` that refuses a mapping which repeats a key."""
+    """``yaml.SafeLoader`` that refuses a mapping which repeats a key, and aliases (``*name``): a few
+    hundred bytes of nested aliases expand to billions of nodes (the "billion laughs" file), and no
+    maxaccel file needs them."""
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.check_event(yaml.events.AliasEvent):
+            mark = self.peek_event().start_mark
+            raise yaml.composer.ComposerError(None, None, f"aliases (*name) are not accepted (line {mark.line + 1})",
+                                              mark)
+        return super().compose_node(parent, index)
 
 
 def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:

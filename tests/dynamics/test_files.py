@@ -74,3 +74,15 @@ def test_config_errors_survive_a_process_boundary() -> None:
 def test_an_overlong_output_name_is_one_config_error(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="--out"):
         check_output_path(tmp_path / ("x" * 300) / "y.json", "--out")
+
+
+def test_a_yaml_alias_bomb_is_refused_at_once() -> None:
+    import time
+
+    lines = ['a: &a ["x","x","x","x","x","x","x","x","x"]']
+    for prev, name in zip("abcdefgh", "bcdefghi", strict=True):
+        lines.append(f"{name}: &{name} [" + ",".join([f"*{prev}"] * 9) + "]")
+    start = time.perf_counter()
+    with pytest.raises(ConfigError, match="aliases"):
+        parse_yaml("\n".join(lines), "vehicle")
+    assert time.perf_counter() - start < 1.0
