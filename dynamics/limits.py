@@ -578,7 +578,7 @@ def _coefficients(data: dict[str, Any], origin: str) -> NDArray[np.float64]:
     return coefficients
 
 
-def _check_plausible(limits: AccelerationLimits, origin: str) -> AccelerationLimits:
+def check_a_max_range(limits: AccelerationLimits, origin: str) -> AccelerationLimits:
     """a_max must be finite and inside :data:`PLAUSIBLE_A_MAX_MPS2` on a grid over the whole domain."""
     axes = {name: np.zeros(1) for name in KNOWN_VARIABLES}
     for var, n in zip(limits.variables, (81, 17, 9), strict=False):
@@ -613,7 +613,7 @@ def limits_from_dict(data: dict[str, Any], origin: str = "<dict>", *, check_plau
     model comparison), that a_max is finite and within :data:`PLAUSIBLE_A_MAX_MPS2` on the domain."""
     if not check_plausible:
         return _build_limits(data, origin)
-    return _check_plausible(_build_limits(data, origin), origin)
+    return check_a_max_range(_build_limits(data, origin), origin)
 
 
 def _build_limits(data: dict[str, Any], origin: str) -> AccelerationLimits:

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dynamics.errors import ConfigError
-from dynamics.limits import PLAUSIBLE_A_MAX_MPS2, AccelerationLimits, load_limits
+from dynamics.limits import AccelerationLimits, check_a_max_range, load_limits
 from envs.categories import CATEGORIES
 from envs.checks import mapping, show
 
@@ -107,8 +107,6 @@ class ScalarAmax:
 #: everywhere on the domain, so an evaluation can neither overflow nor lose all its digits; the
 #: packaged fits have 4-21 m/s². Engineering bound (10^6: far above any usable fit).
 MAX_COEFFICIENT_SUM_MPS2 = 1e6
-#: grid points per axis (v, slope, load) of the plausibility check
-_CHECK_GRID = (81, 17, 9)
 #: the keys of config ``limits_files``: the categories' coefficient-file keys
 LIMITS_KEYS = tuple(sorted({cat.limits_key for cat in CATEGORIES.values()}))
 
@@ -117,12 +115,12 @@ def _one_line(text: str) -> str:
     return " ".join(text.split())
 
 
-def _grid(axis: Axis, n: int) -> NDArray[np.float64]:
-    """Scaled coordinates u of ``n`` points across one axis' domain (one point, u = 0, if unbounded)."""
+def _widest_u(axis: Axis) -> float:
+    """The largest |u| (scaled coordinate) on one axis' domain (0 for an axis the file does not have)."""
     lo, hi, center, scale = axis
     if not math.isfinite(lo):
-        return np.zeros(1)
-    return (np.linspace(lo, hi, n) - center) / scale
+        return 0.0
+    return max(abs(lo - center), abs(hi - center)) / scale
 
 
 def check_plausible(limits: AccelerationLimits, field: str, origin: str) -> None:
@@ -132,22 +130,19 @@ def check_plausible(limits: AccelerationLimits, field: str, origin: str) -> None
     bounds |a_max| (and every partial sum of the step-time Horner scheme) on the whole domain, and
     the step-time evaluator clamps every input to the domain; the sum must stay below
     :data:`MAX_COEFFICIENT_SUM_MPS2`. Plausible: a_max inside :data:`PLAUSIBLE_A_MAX_MPS2` on a grid of
-    the whole domain."""
+    the whole domain (:func:`dynamics.limits.check_a_max_range`, the check every coefficient file passes)."""
     coef, axes = _canonical(limits)
-    grids = [_grid(axes[name], n) for name, n in zip(_CANONICAL, _CHECK_GRID, strict=True)]
-    widest = [float(np.max(np.abs(u))) for u in grids]
+    widest = [_widest_u(axes[name]) for name in _CANONICAL]
     with np.errstate(all="ignore"):
         weights = [w ** np.arange(d) for w, d in zip(widest, coef.shape, strict=True)]
         bound = float(np.einsum("ijk,i,j,k->", np.abs(coef), *weights))
-        powers = [u[:, np.newaxis] ** np.arange(d) for u, d in zip(grids, coef.shape, strict=True)]
-        a = np.einsum("ijk,ai,bj,ck->abc", coef, *powers)
     if not bound <= MAX_COEFFICIENT_SUM_MPS2:
         raise ConfigError(field, f"{origin}: its coefficients sum to {bound:.3g} m/s² over the domain "
                                  f"(at most {MAX_COEFFICIENT_SUM_MPS2:g}): a_max could overflow")
-    lo, hi = PLAUSIBLE_A_MAX_MPS2
-    if not (lo <= a.min() and a.max() <= hi):
-        raise ConfigError(field, f"{origin}: a_max spans [{a.min():.3g}, {a.max():.3g}] m/s² on its domain, "
-                                 f"outside the plausible [{lo:.3g}, {hi:g}] m/s²")
+    try:  # the range check every coefficient file passes (dynamics.limits), under the env's field
+        check_a_max_range(limits, origin)
+    except ConfigError as err:
+        raise ConfigError(field, f"{origin}: {err.problem}") from None
 
 
 class LimitsRegistry:

@@ -15,11 +15,10 @@ from envs_synthetic_limits import synthetic_limits_dict
 
 import envs
 from dynamics.errors import ConfigError
-from dynamics.limits import limits_from_dict
+from dynamics.limits import PLAUSIBLE_A_MAX_MPS2, limits_from_dict
 from envs.accel_limits import (
     LIMITS_KEYS,
     MAX_COEFFICIENT_SUM_MPS2,
-    PLAUSIBLE_A_MAX_MPS2,
     LimitsRegistry,
     check_plausible,
 )
