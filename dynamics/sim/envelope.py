@@ -25,6 +25,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dynamics.sim.sampling import settle_mask
+
 #: skipped after the end of every shift [s] (the cars' database sampling rule uses 0.2 s, V3's 0.3 s)
 SETTLE_S = 0.3
 #: skipped at the start of the launch [s]: the clutch engages in 0.3 s (dynamics.vehicle.defaults)
@@ -43,15 +45,11 @@ class Envelope:
 
 
 def _valid_steps(series: Mapping[str, Any], settle_s: float, engage_s: float) -> NDArray[np.bool_]:
-    """Steps outside shifts, their settling time and the launch engagement."""
+    """Steps outside shifts, their settling time (the sampling rule's :func:`settle_mask`) and the
+    launch engagement."""
     t = np.asarray(series["t_s"], dtype=np.float64)
     shift = np.asarray(series["shift_in_progress"], dtype=bool)
-    ends = np.flatnonzero(shift[:-1] & ~shift[1:]) + 1
-    last_end = np.searchsorted(ends, np.arange(t.size), side="right") - 1
-    since = np.full(t.size, np.inf)
-    has = last_end >= 0
-    since[has] = t[has] - t[ends[last_end[has]]]
-    return ~shift & (since >= settle_s) & (t >= engage_s)
+    return ~shift & ~settle_mask(t, shift, settle_s) & (t >= engage_s)
 
 
 def envelope(series: Mapping[str, Any], v_mps: ArrayLike, stop_reason: str, *,

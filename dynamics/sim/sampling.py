@@ -92,7 +92,7 @@ class SampleSet:
         return int(self.v_mps.size)
 
 
-def _settle_mask(t_s: NDArray[np.float64], shift: NDArray[np.bool_], settle_s: float) -> NDArray[np.bool_]:
+def settle_mask(t_s: NDArray[np.float64], shift: NDArray[np.bool_], settle_s: float) -> NDArray[np.bool_]:
     """True for time steps within ``settle_s`` after the end of a shift (the step where the
     ``shift`` flag falls)."""
     if settle_s <= 0 or not shift.any():
@@ -139,7 +139,7 @@ def sample_series(series: Mapping[str, NDArray[Any]], rule: SamplingRule | None 
     if reached.size:
         after_launch[reached[0] :] = True
     finite = np.isfinite(v) & np.isfinite(a) & np.isfinite(t)
-    valid = after_launch & finite & ~shift & ~_settle_mask(t, shift, rule.shift_settle_s)
+    valid = after_launch & finite & ~shift & ~settle_mask(t, shift, rule.shift_settle_s)
 
     step = rule.v_step_mps
     # Grid index of the highest grid speed at or below v; a pair (i, i+1) crosses grid speeds
