@@ -57,4 +57,7 @@ limits: install
 	$(VENV)/bin/maxaccel fit --db $(DB) --vehicle V3 --model gear_spline --out dynamics/data/limits_v3_gear_spline.json
 	$(VENV)/bin/maxaccel fit --db $(DB) --vehicle V3 --model gear_spline --load unloaded --out dynamics/data/limits_v3_unloaded_gear_spline.json
 	$(VENV)/bin/maxaccel fit --db $(DB) --vehicle V3 --model gear_spline --load loaded --out dynamics/data/limits_v3_loaded_gear_spline.json
+	$(VENV)/bin/maxaccel envelope --vehicle V1 --grid configs/envelope/v1.yaml --out dynamics/data/limits_v1_envelope.json
+	$(VENV)/bin/maxaccel envelope --vehicle V2 --grid configs/envelope/v2.yaml --out dynamics/data/limits_v2_envelope.json
+	$(VENV)/bin/maxaccel envelope --vehicle V3 --grid configs/envelope/v3.yaml --out dynamics/data/limits_v3_envelope.json
 	$(VENV)/bin/maxaccel table1 --db $(DB) --plot docs/figures/table1_bounds.png

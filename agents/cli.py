@@ -27,6 +27,7 @@ COMMANDS: dict[str, str] = {
     "sweep": "dynamics.commands.sweep",
     "export": "dynamics.commands.export",
     "fit": "dynamics.commands.fit",
+    "envelope": "dynamics.commands.envelope",
     "table1": "dynamics.commands.table1",
     "export-sumo": "dynamics.commands.export_sumo",
     "export-vissim": "dynamics.commands.export_vissim",

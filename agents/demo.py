@@ -1,7 +1,7 @@
 """The main job, ``make demo``: from vehicle physics to what realistic limits change in RL policies.
 
 1. simulate full-throttle speed-ups of V1 and V2 (flat and 6° upgrade) and V3 (empty and loaded);
-2. read the shipped coefficient files and print a_max(v) for a few conditions;
+2. read the shipped coefficient files and print a_max(v) for a few conditions (envelope and Eq. 3);
 3. build ``maxaccel/IntersectionDeparture-v0``;
 4. evaluate the shipped PPO policies (trained under stock and under realistic limits) and the
    non-learning baselines, under stock and realistic limits, on two test conditions;
@@ -50,17 +50,21 @@ def simulate_stage() -> None:
 
 
 def limits_stage() -> None:
-    """a_max(v) [m/s²] from the shipped coefficient files for a few grades and loads."""
+    """a_max(v) [m/s²] from the shipped coefficient files for a few grades and loads, under the envs'
+    default model (the tabulated envelope) and the paper's Eq. 3."""
     import numpy as np
 
     from dynamics import load_limits
+    from dynamics.limits import packaged_name
+    from envs.accel_limits import DEFAULT_MODEL
 
     v = np.array([0.0, 5.0, 10.0, 15.0, 20.0])
-    print("\n== 2. fitted a_max [m/s²] from the shipped coefficient files ==")
-    print("category, slope, load         " + "  ".join(f"{x:>5.0f} m/s" for x in v))
+    print("\n== 2. a_max [m/s²] from the shipped coefficient files (dry asphalt) ==")
+    print("category, slope, load, model          " + "  ".join(f"{x:>5.0f} m/s" for x in v))
     for cat, slope, load in (("V1", 0.0, 0.0), ("V1", 4.6, 0.0), ("V3", 0.0, 24925.0), ("V3", 3.4, 24925.0)):
-        a = load_limits(cat).a_max(v, slope, load)
-        print(f"{cat}, {slope:4.1f}°, {load:7.0f} kg     " + "  ".join(f"{x:9.2f}" for x in a))
+        for model in (DEFAULT_MODEL, "eq3"):
+            a = load_limits(packaged_name(cat, model)).a_max(v, slope, load)
+            print(f"{cat}, {slope:4.1f}°, {load:7.0f} kg, {model:9s}" + "  ".join(f"{x:9.2f}" for x in a))
 
 
 def _env_config(spec: str, config: dict[str, Any]) -> dict[str, Any]:

@@ -34,6 +34,7 @@ Queries outside a variable's fitted ``domain`` are clamped to the domain before 
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
@@ -58,6 +59,27 @@ PACKAGED_FILES = {
     "V3-unloaded": "limits_v3_unloaded.json",
     "V3-loaded": "limits_v3_loaded.json",
 }
+#: the limits models, each with the basis of its coefficient files and the packaged file name's
+#: suffix: the paper's Eq. 3 power polynomial, the beyond-the-paper gear-wise spline, and the
+#: simulator's tabulated envelope (dynamics.fit.envelope_table)
+MODELS: dict[str, tuple[str, str]] = {"eq3": ("power", ""), "gear_spline": ("gear_spline", "_gear_spline"),
+                                      "envelope": ("table", "_envelope")}
+
+
+def packaged_name(key: str, model: str) -> str:
+    """The key of ``load_limits`` for category key ``key`` (V1, V2, V3, V3-loaded, ...) under ``model``:
+    ``V1`` for Eq. 3, ``V1:gear_spline``, ``V1:envelope``. ConfigError for an unknown model."""
+    if model not in MODELS:
+        raise ConfigError("acceleration_model", f"{model!r} is not one of {', '.join(MODELS)}")
+    return key if model == "eq3" else f"{key}:{model}"
+
+
+#: the packaged files of the other models (no envelope of one V3 load state: its table has a load axis)
+PACKAGED_FILES.update({
+    packaged_name(key, model): name.replace(".json", f"{suffix}.json")
+    for key, name in list(PACKAGED_FILES.items()) for model, (_, suffix) in MODELS.items()
+    if suffix and not (model == "envelope" and "-" in key)
+})
 
 
 @dataclass(frozen=True)
@@ -207,18 +229,39 @@ class TableBasis:
     surface_mu: tuple[float, ...]
     mass_kg: float
 
+    def load_cell(self, load_kg: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        """Lower node and upper-node weight on the load axis, linear in 1 / (m_0 + m_d)."""
+        inv_grid = 1.0 / (self.mass_kg + np.asarray(self.load_kg))  # decreasing with the load
+        il_rev, wl_rev = _axis_weights(1.0 / (self.mass_kg + load_kg), inv_grid[::-1])
+        n_load = inv_grid.size
+        il = n_load - 1 - il_rev - (1 if n_load > 1 else 0)  # lower node in load order
+        wl = 1.0 - wl_rev if n_load > 1 else np.zeros_like(wl_rev)
+        return il, wl
+
+    def _load_mu_cells(self, load_kg: NDArray[np.float64], surface_mu: NDArray[np.float64]) -> tuple[
+        NDArray[np.int64], NDArray[np.float64], NDArray[np.int64], NDArray[np.float64]
+    ]:
+        """Lower node and upper-node weight on the load axis and on the μ axis."""
+        il, wl = self.load_cell(load_kg)
+        imu, wmu = _axis_weights(surface_mu, np.asarray(self.surface_mu))
+        return il, wl, imu, wmu
+
+    def mu_planes(self, values: NDArray[np.float64], surface_mu: float) -> NDArray[np.float64]:
+        """The table over (speed, slope, load) nodes for one friction [-], the μ axis interpolated out
+        as :meth:`evaluate` does (exact at the other axes' nodes)."""
+        imu, wmu = (float(x) for x in _axis_weights(np.asarray(surface_mu, dtype=np.float64),
+                                                    np.asarray(self.surface_mu)))
+        i0, i1 = int(imu), min(int(imu) + 1, values.shape[3] - 1)
+        out: NDArray[np.float64] = (1.0 - wmu) * values[..., i0] + wmu * values[..., i1]
+        return out
+
     def evaluate(self, values: NDArray[np.float64], v_mps: NDArray[np.float64], slope_deg: NDArray[np.float64],
                  load_kg: NDArray[np.float64], surface_mu: ArrayLike = 1.0) -> NDArray[np.float64]:
         """a [m/s²] at already-clamped speed, slope and load, and friction ``surface_mu``."""
         v, s, m, mu = np.broadcast_arrays(v_mps, slope_deg, load_kg, np.asarray(surface_mu, dtype=np.float64))
-        inv_grid = 1.0 / (self.mass_kg + np.asarray(self.load_kg))  # decreasing with the load
         iv, wv = _axis_weights(v, np.asarray(self.v_mps))
         i_s, ws = _axis_weights(s, np.asarray(self.slope_deg))
-        il_rev, wl_rev = _axis_weights(1.0 / (self.mass_kg + m), inv_grid[::-1])
-        n_load = inv_grid.size
-        il = n_load - 1 - il_rev - (1 if n_load > 1 else 0)  # lower node in load order
-        wl = 1.0 - wl_rev if n_load > 1 else np.zeros_like(wl_rev)
-        imu, wmu = _axis_weights(mu, np.asarray(self.surface_mu))
+        il, wl, imu, wmu = self._load_mu_cells(m, mu)
         out = np.zeros(v.shape)
         for dv, dvw in ((0, 1 - wv), (1, wv)):
             for ds, dsw in ((0, 1 - ws), (1, ws)):
@@ -241,16 +284,22 @@ class GearSplineBasis:
     degree: int
     m0_kg: float | None
 
+    def term_weights(self, slope_deg: Any = None, load_kg: Any = None) -> list[Any]:
+        """The weights of the rows S_j: 1, sin α (with a slope axis), m_0/(m_0 + m_d) − 1 (with a load
+        axis and m_0); ``slope_deg`` and ``load_kg`` already clamped, floats or arrays."""
+        terms: list[Any] = [1.0]
+        if slope_deg is not None:
+            terms.append(np.sin(np.radians(slope_deg)))
+        if load_kg is not None and self.m0_kg is not None:
+            terms.append(self.m0_kg / (self.m0_kg + load_kg) - 1.0)
+        return terms
+
     def evaluate(self, coefficients: NDArray[np.float64], v_mps: NDArray[np.float64],
                  slope_deg: NDArray[np.float64] | None = None,
                  load_kg: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
         """a [m/s²] at already-clamped inputs (v first, then slope, then load, as in the file)."""
         knots = np.asarray(self.knots, dtype=np.float64)
-        terms = [np.ones_like(v_mps)]
-        if slope_deg is not None:
-            terms.append(np.sin(np.radians(slope_deg)))
-        if load_kg is not None and self.m0_kg is not None:
-            terms.append(self.m0_kg / (self.m0_kg + load_kg) - 1.0)
+        terms = [np.ones_like(v_mps) * w for w in self.term_weights(slope_deg, load_kg)]
         from scipy.interpolate import BSpline
 
         out = np.zeros_like(v_mps)
@@ -716,22 +765,28 @@ def _gear_spline_from_dict(
 
 
 def load_limits(category_or_path: str | Path) -> AccelerationLimits:
-    """Load a fitted limit by category name (``"V1"``, ``"V2"``, ``"V3"``, ``"V3-loaded"``, ...)
-    from the packaged coefficient files, or from a JSON file path. Every file is validated in full
-    (:func:`limits_from_dict`). Raises ConfigError."""
+    """Load a fitted limit by category name (``"V1"``, ``"V2"``, ``"V3"``, ``"V3-loaded"``, ...; another
+    model's file as ``"V1:envelope"``, :func:`packaged_name`) from the packaged coefficient files, or
+    from a JSON file path. Every file is validated in full (:func:`limits_from_dict`); a packaged file
+    once per process (its arrays are read-only and shared). Raises ConfigError."""
     key = str(category_or_path)
     if key in PACKAGED_FILES:
-        origin = f"packaged limits {key}"
-        try:
-            text = resources.files("dynamics.data").joinpath(PACKAGED_FILES[key]).read_text()
-        except FileNotFoundError:
-            raise ConfigError("category", f"no coefficient file is packaged for {key!r} yet") from None
-    else:
-        path = Path(key)
-        origin = str(path)
-        if not path.exists():
-            raise ConfigError(
-                "category", f"{key!r} is neither a known category {sorted(PACKAGED_FILES)} nor a file"
-            )
-        text = read_text(path, origin)
-    return limits_from_dict(parse_json(text, origin), origin)
+        return _load_packaged(key, PACKAGED_FILES[key])
+    path = Path(key)
+    origin = str(path)
+    if not path.exists():
+        raise ConfigError("category", f"{key!r} is neither a known category {sorted(PACKAGED_FILES)} nor a file")
+    return limits_from_dict(parse_json(read_text(path, origin), origin), origin)
+
+
+@functools.lru_cache(maxsize=64)
+def _load_packaged(key: str, name: str) -> AccelerationLimits:
+    """The packaged file ``name`` of ``key``, validated, with read-only arrays (cached by :func:`load_limits`)."""
+    origin = f"packaged limits {key}"
+    try:
+        text = resources.files("dynamics.data").joinpath(name).read_text()
+    except FileNotFoundError:
+        raise ConfigError("category", f"no coefficient file is packaged for {key!r} yet") from None
+    limits = limits_from_dict(parse_json(text, origin), origin)
+    limits.coefficients.setflags(write=False)
+    return limits

@@ -1,16 +1,34 @@
-"""Per-category loading and checking of the fitted a_max(v, slope, load), and a fast scalar evaluator.
+"""Per-category loading and checking of the limits models, and fast scalar evaluators for the env step.
 
-:class:`LimitsRegistry` reads ``limits_files`` (keys V1, V2, V3 only) at once and the packaged files
-on first use, and accepts a file only if it is filed under its own category, uses the power basis
-and passes :func:`check_plausible`: a_max is finite everywhere on the domain by construction and
-plausible on a grid over it. A step can therefore never meet a NaN or infinite bound.
+The limits models (config ``acceleration_model``, :data:`dynamics.limits.MODELS`):
+
+* ``"envelope"`` (default): the simulator's full-throttle envelope tabulated from standstill over
+  speed, slope, load and surface μ (linear in μ between the ice, snow, wet and dry presets),
+  the default because it has the best figures of the end-to-end audit (docs/validation.md);
+* ``"gear_spline"``: the gear-aware spline fit of dry-road runs (no μ dependence);
+* ``"eq3"``: the paper's Eq. 3 polynomial of dry-road runs (no μ dependence), to reproduce the paper.
+
+:class:`LimitsRegistry` holds one limits model, reads ``limits_files`` (keys
+V1, V2, V3 only) at once and the packaged files of the model on first use, and accepts a file only
+if it is filed under its own category, has the model's basis and passes :func:`check_plausible`.
+A step can therefore never meet a NaN or infinite bound.
 
 The environment asks for a_max once per vehicle per simulation frame, with Python floats. The
 vectorized :meth:`dynamics.limits.AccelerationLimits.a_max` costs ~30 µs per scalar call (array
-set-up dominates), so each vehicle gets a :class:`ScalarAmax`: the load axis is summed out once
-(the load of a vehicle is fixed), the slope axis once per distinct grade, and what remains is a
-pure-Python Horner scheme in the speed (7 multiply-adds for n1 = 6). It is exact: it clamps to
-the fitted domain like the library does, and the tests check it against the library to 1e-9.
+set-up dominates), so each vehicle gets a scalar evaluator of its category, load and surface
+(:func:`scalar_evaluator`), exact to the library (the tests check each against it to 1e-9):
+
+* :class:`ScalarAmax` (power basis, Eq. 3): the load axis summed out once, the slope axis once per
+  distinct grade, then a pure-Python Horner scheme in the speed;
+* :class:`ScalarSpline` (gear_spline basis): for each distinct grade the rows combined into one
+  piecewise cubic in the speed; a bisection finds the piece;
+* :class:`ScalarTable` (table basis, the envelope): the μ axis interpolated out once per file and
+  surface (:class:`TablePlanes`, shared by the registry), then bilinear in speed and slope on the
+  vehicle's two load nodes (O(1) cells on evenly spaced grids) and linear in 1 / (m_0 + m_d).
+
+Every evaluator clamps its inputs to the file's domain as the library does. The power and spline
+fits are of dry-asphalt runs and do not depend on the surface; the envelope is tabulated per
+surface preset and interpolated in μ between them.
 
 Grade convention: the environments speak ``grade_pct`` (rise/run x 100); the fitted limits take
 ``slope_deg``. :func:`grade_pct_to_slope_deg` is the one place where that conversion happens.
@@ -18,17 +36,18 @@ Grade convention: the environments speak ``grade_pct`` (rise/run x 100); the fit
 
 from __future__ import annotations
 
+import bisect
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
 
 from dynamics.errors import ConfigError
-from dynamics.limits import AccelerationLimits, check_a_max_range, load_limits
+from dynamics.limits import MODELS, AccelerationLimits, check_a_max_range, load_limits, packaged_name
 from envs.categories import CATEGORIES
-from envs.checks import mapping, show
+from envs.checks import choice, mapping, show
 
 _CANONICAL = ("v_mps", "slope_deg", "load_kg")
 
@@ -103,10 +122,152 @@ class ScalarAmax:
         return acc
 
 
+def _clamp(x: float, lo: float, hi: float) -> float:
+    return hi if x > hi else (lo if x < lo else x)
+
+
+class ScalarSpline:
+    """a_max(v, slope) [m/s²] of one vehicle with a fixed load, gear_spline basis, on Python floats."""
+
+    __slots__ = ("_lim", "_load", "_v_lo", "_v_hi", "_s_lo", "_s_hi", "_cache")
+
+    def __init__(self, limits: AccelerationLimits, load_kg: float) -> None:
+        assert limits.spline is not None
+        self._lim = limits
+        names = [var.name for var in limits.variables]
+        self._load = _clamp(load_kg, *limits.domain("load_kg")) if "load_kg" in names else None
+        self._v_lo, self._v_hi = limits.domain("v_mps")
+        self._s_lo, self._s_hi = limits.domain("slope_deg")
+        self._cache: dict[float | None, tuple[tuple[float, ...], tuple[tuple[float, ...], ...]]] = {}
+
+    def _pieces(self, slope_deg: float | None) -> tuple[tuple[float, ...], tuple[tuple[float, ...], ...]]:
+        """Breakpoints and per-piece cubic coefficients (highest power first, in v - breakpoint)."""
+        pieces = self._cache.get(slope_deg)
+        if pieces is None:
+            from scipy.interpolate import BSpline, PPoly
+
+            spline = self._lim.spline
+            assert spline is not None
+            weights = spline.term_weights(slope_deg, self._load)
+            coef = sum(w * row for w, row in zip(weights, self._lim.coefficients, strict=True))
+            pp = PPoly.from_spline(BSpline(np.asarray(spline.knots), coef, spline.degree, extrapolate=True))
+            pieces = (tuple(float(x) for x in pp.x), tuple(tuple(float(c) for c in col) for col in pp.c.T))
+            if len(self._cache) > 256:
+                self._cache.clear()
+            self._cache[slope_deg] = pieces
+        return pieces
+
+    def __call__(self, v_mps: float, slope_deg: float) -> float:
+        """a_max [m/s²] at speed ``v_mps`` [m/s] and ``slope_deg`` [deg], both clamped to the domain."""
+        has_slope = math.isfinite(self._s_lo)
+        breaks, coefs = self._pieces(_clamp(slope_deg, self._s_lo, self._s_hi) if has_slope else None)
+        v = _clamp(v_mps, self._v_lo, self._v_hi)
+        i = min(max(bisect.bisect_right(breaks, v) - 1, 0), len(coefs) - 1)
+        u = v - breaks[i]
+        acc = 0.0
+        for c in coefs[i]:
+            acc = acc * u + c
+        return acc
+
+
+def _uniform(grid: tuple[float, ...]) -> float:
+    """The step of an evenly spaced grid (0.0 if it is not evenly spaced or has one node)."""
+    if len(grid) < 2:
+        return 0.0
+    steps = np.diff(np.asarray(grid))
+    return float(steps[0]) if np.allclose(steps, steps[0], rtol=1e-9, atol=0.0) else 0.0
+
+
+class TablePlanes:
+    """A table-basis file on one surface: per load node the (speed x slope) plane as Python lists, and
+    the speed and slope grids. Built once per (file, μ) and shared by every vehicle's :class:`ScalarTable`."""
+
+    __slots__ = ("v", "s", "dv", "ds", "by_load")
+
+    def __init__(self, limits: AccelerationLimits, surface_mu: float) -> None:
+        table = limits.table
+        assert table is not None
+        planes = table.mu_planes(limits.coefficients, surface_mu)  # (speed, slope, load)
+        self.v, self.s = table.v_mps, table.slope_deg
+        self.dv, self.ds = _uniform(self.v), _uniform(self.s)
+        self.by_load: list[list[list[float]]] = [planes[:, :, k].tolist() for k in range(planes.shape[2])]
+
+    @staticmethod
+    def cell(grid: tuple[float, ...], step: float, x: float) -> tuple[int, int, float]:
+        """Lower and upper node of the cell holding ``x`` (clamped to the grid) and the upper node's weight;
+        O(1) on an evenly spaced grid (``step`` > 0), a bisection otherwise."""
+        n = len(grid)
+        if n == 1:
+            return 0, 0, 0.0
+        x = _clamp(x, grid[0], grid[-1])
+        if step > 0.0:
+            i = min(int((x - grid[0]) / step), n - 2)
+        else:
+            i = min(bisect.bisect_right(grid, x) - 1, n - 2)
+        return i, i + 1, (x - grid[i]) / (grid[i + 1] - grid[i])
+
+
+class ScalarTable:
+    """a_max(v, slope) [m/s²] of one vehicle with a fixed load on a fixed surface, table basis, on Python floats:
+    bilinear in speed and slope on the two load nodes' planes of :class:`TablePlanes`, then linear in
+    1 / (m_0 + m_d) between them, as the library interpolates."""
+
+    __slots__ = ("_p", "_lo", "_hi", "_wl")
+
+    def __init__(self, limits: AccelerationLimits, load_kg: float, surface_mu: float,
+                 planes: TablePlanes | None = None) -> None:
+        table = limits.table
+        assert table is not None
+        self._p = TablePlanes(limits, surface_mu) if planes is None else planes
+        il, wl = table.load_cell(np.asarray(_clamp(load_kg, *limits.domain("load_kg")), dtype=np.float64))
+        k = int(il)
+        self._lo = self._p.by_load[k]
+        self._hi = self._p.by_load[min(k + 1, len(self._p.by_load) - 1)]
+        self._wl = float(wl)
+
+    def __call__(self, v_mps: float, slope_deg: float) -> float:
+        """a_max [m/s²] at speed ``v_mps`` [m/s] and ``slope_deg`` [deg], both clamped to the table."""
+        p = self._p
+        i0, i1, wv = p.cell(p.v, p.dv, v_mps)
+        j0, j1, ws = p.cell(p.s, p.ds, slope_deg)
+        r0, r1 = self._lo[i0], self._lo[i1]
+        lo = r0[j0] + ws * (r0[j1] - r0[j0])
+        out = lo + wv * (r1[j0] + ws * (r1[j1] - r1[j0]) - lo)
+        if self._wl == 0.0:
+            return out
+        r0, r1 = self._hi[i0], self._hi[i1]
+        lo = r0[j0] + ws * (r0[j1] - r0[j0])
+        return out + self._wl * (lo + wv * (r1[j0] + ws * (r1[j1] - r1[j0]) - lo) - out)
+
+
+#: a scalar evaluator: a_max [m/s²] of one vehicle at (v_mps [m/s], slope_deg [deg])
+Evaluator = Callable[[float, float], float]
+
+
+def scalar_evaluator(limits: AccelerationLimits, load_kg: float, surface_mu: float = 1.0,
+                     planes: TablePlanes | None = None) -> Evaluator:
+    """The scalar evaluator of ``limits`` for a vehicle carrying ``load_kg`` [kg] on a surface of peak
+    friction ``surface_mu`` [-] (an input of the table basis only; ``planes``: its shared planes)."""
+    if limits.table is not None:
+        return ScalarTable(limits, load_kg, surface_mu, planes)
+    if limits.spline is not None:
+        return ScalarSpline(limits, load_kg)
+    return ScalarAmax(limits, load_kg)
+
+
 #: the largest sum of |coefficient| x |u|^power over a file's domain [m/s²]. The sum bounds |a_max|
 #: everywhere on the domain, so an evaluation can neither overflow nor lose all its digits; the
 #: packaged fits have 4-21 m/s². Engineering bound (10^6: far above any usable fit).
 MAX_COEFFICIENT_SUM_MPS2 = 1e6
+#: config ``acceleration_model``: the model with the best audit figures (docs/validation.md)
+DEFAULT_MODEL = "envelope"
+
+
+def check_model(value: object) -> str:
+    """Config ``acceleration_model``: one of :data:`dynamics.limits.MODELS`; ConfigError otherwise."""
+    return choice("acceleration_model", value, tuple(MODELS))
+
+
 #: the keys of config ``limits_files``: the categories' coefficient-file keys
 LIMITS_KEYS = tuple(sorted({cat.limits_key for cat in CATEGORIES.values()}))
 
@@ -146,23 +307,26 @@ def check_plausible(limits: AccelerationLimits, field: str, origin: str) -> None
 
 
 class LimitsRegistry:
-    """Each category's fitted limits; ``limits_files`` overrides the packaged files.
+    """Each category's limits under one model; ``limits_files`` overrides the packaged files.
 
     A file given in ``limits_files`` is loaded and checked at once; a packaged file on first use.
-    Every file must be filed under its own category (a V3 file given as V1 is refused), use the
-    power basis (the step-time evaluator :class:`ScalarAmax`) and pass :func:`check_plausible`."""
+    Every file must be filed under its own category (a V3 file given as V1 is refused), have the
+    basis of ``model`` (:data:`dynamics.limits.MODELS`) and pass :func:`check_plausible`."""
 
-    def __init__(self, limits_files: Mapping[str, str | os.PathLike[str]] | None = None) -> None:
+    def __init__(self, limits_files: Mapping[str, str | os.PathLike[str]] | None = None,
+                 model: str = DEFAULT_MODEL) -> None:
+        self.model = check_model(model)
         files = mapping("limits_files", {} if limits_files is None else limits_files, LIMITS_KEYS)
         self._files: dict[str, str] = {key: _existing_file(f"limits_files.{key}", path)
                                        for key, path in files.items()}
         self._limits: dict[str, AccelerationLimits] = {}
-        self._evaluators: dict[tuple[str, float], ScalarAmax] = {}
+        self._evaluators: dict[tuple[str, float, float], Evaluator] = {}
+        self._planes: dict[tuple[str, float], TablePlanes] = {}
         for key in self._files:
             self.limits(key)
 
     def limits(self, key: str) -> AccelerationLimits:
-        """The fitted limits for category key ``key`` (ConfigError if neither packaged nor given)."""
+        """The limits of category key ``key`` (ConfigError if neither packaged nor given)."""
         lim = self._limits.get(key)
         if lim is None:
             lim = self._load(key)
@@ -170,11 +334,11 @@ class LimitsRegistry:
         return lim
 
     def _load(self, key: str) -> AccelerationLimits:
-        """Load and check the file of ``key``: the given one, or the packaged one."""
+        """Load and check the file of ``key``: the given one, or the packaged one of the model."""
         field = f"limits_files.{key}"
         given = self._files.get(key)
         try:
-            lim = load_limits(key if given is None else given)
+            lim = load_limits(packaged_name(key, self.model) if given is None else given)
         except ConfigError as err:
             if given is not None:
                 raise ConfigError(field, _one_line(str(err))) from None
@@ -184,23 +348,36 @@ class LimitsRegistry:
                 f"{{'{key}': '/path/limits_{key.lower()}.json'}} "
                 "or install the packaged coefficient files (dynamics/data/)",
             ) from None
-        origin = f"packaged limits {key}" if given is None else given
+        origin = f"packaged limits {key} ({self.model})" if given is None else given
         if lim.category != key:
             raise ConfigError(field, f"{origin} is a coefficient file of category {show(lim.category)}, not {key}")
-        basis = lim.meta.get("basis", "power")
-        if basis != "power":
-            raise ConfigError(field, f"{origin}: the envs evaluate the power basis (Eq. 3) only, not {show(basis)}")
-        check_plausible(lim, field, origin)
+        basis, expected = lim.meta.get("basis", "power"), MODELS[self.model][0]
+        if basis != expected:
+            raise ConfigError(field, f"{origin} has basis {show(basis)}, but acceleration_model "
+                                     f"{show(self.model)} needs basis {show(expected)}")
+        if basis == "power":
+            check_plausible(lim, field, origin)
+        else:  # spline and table: bounded by construction (a_max between their nodes' values)
+            try:
+                check_a_max_range(lim, origin)
+            except ConfigError as err:
+                raise ConfigError(field, f"{origin}: {err.problem}") from None
         return lim
 
-    def evaluator(self, key: str, load_kg: float) -> ScalarAmax:
-        """A cached :class:`ScalarAmax` for (category key, load)."""
-        ev = self._evaluators.get((key, load_kg))
+    def evaluator(self, key: str, load_kg: float, surface_mu: float = 1.0) -> Evaluator:
+        """A cached :func:`scalar_evaluator` for (category key, load [kg], surface μ [-])."""
+        ev = self._evaluators.get((key, load_kg, surface_mu))
         if ev is None:
-            ev = ScalarAmax(self.limits(key), load_kg)
+            lim = self.limits(key)
+            planes = None
+            if lim.table is not None:
+                planes = self._planes.get((key, surface_mu))
+                if planes is None:
+                    planes = self._planes[(key, surface_mu)] = TablePlanes(lim, surface_mu)
+            ev = scalar_evaluator(lim, load_kg, surface_mu, planes)
             if len(self._evaluators) > 4096:
                 self._evaluators.clear()
-            self._evaluators[(key, load_kg)] = ev
+            self._evaluators[(key, load_kg, surface_mu)] = ev
         return ev
 
 

@@ -3,33 +3,44 @@
 For random off-grid conditions of one category (speed, slope, load, surface) it compares
 
 * the **truth**: the acceleration the validated simulator reaches at that speed in a full-throttle
-  speed-up from standstill under those conditions (:func:`truth_mps2`), with
+  speed-up from standstill under those conditions (:func:`simulate_truths`), with
 * the **bound the environments apply**: :meth:`envs.bounds.VehicleBound.upper_mps2` of a bound
   built exactly as the environments build it (:meth:`envs.bounds.VehicleBound.make` from a
-  :class:`envs.accel_limits.LimitsRegistry`), i.e. the same function the env step calls.
+  :class:`envs.accel_limits.LimitsRegistry` of the audited limits model), i.e. the same function
+  the env step calls (:func:`score`).
 
-The truth is the envelope of :mod:`dynamics.sim.envelope` (the rule, and how a speed the run
-never reaches is scored, are documented there): a speed past the vehicle's top or crawl speed
-under the conditions has truth 0, and any bound above ``A_EPS_MPS2`` there is a violation,
-reported as its own row. Speeds above a run that ended on its time limit are unscored.
+The truth does not depend on the model: the conditions of a category are drawn and simulated once
+and every audited model is scored on the same points.
+
+The truth is the envelope of :mod:`dynamics.sim.envelope` of its run
+(:func:`dynamics.sim.envelope.envelope_run`; the rule, and how a speed the run never reaches is
+scored, are documented there): a speed past the vehicle's top or crawl speed under the conditions
+has truth 0, and any bound above ``A_EPS_MPS2`` there is a violation, reported as its own row.
+Speeds the envelope leaves unknown (NaN: above a run that ended on its time limit short of its
+crawl speed) are unscored and counted as ``unscored``.
 
 Relative errors are (bound - truth) / truth over the points with truth >= ``A_EPS_MPS2`` (the
-same near-zero cut as Eq. 4's E).
+same near-zero cut as Eq. 4's E). :func:`summarize` reports them per surface and over all points,
+for the launch (v < ``LAUNCH_SPEED_MPS``) apart, and in three load bands around ¼, ½ and ¾ of the
+category's payload (:func:`in_load_band`).
+
+:func:`launch_curves` gives, for the fixed conditions of :data:`LAUNCH_CASES`, the truth and the
+bound on a fine speed grid from standstill (the launch panel of :mod:`envs.audit_plot`).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from dynamics.errors import ConfigError
-from dynamics.sim.envelope import envelope
-from envs.accel_limits import LimitsRegistry
+from dynamics.sim.envelope import envelope, envelope_run
+from envs.accel_limits import LimitsRegistry, grade_pct_to_slope_deg
 from envs.bounds import VehicleBound
 from envs.categories import CATEGORIES
 
@@ -40,8 +51,11 @@ A_EPS_MPS2 = 0.05
 SURFACES = ("dry_asphalt", "wet_asphalt", "snow", "ice")
 #: "the launch": the speeds reported apart [m/s] (the fitted domains used to start at 2.6-4 m/s)
 LAUNCH_SPEED_MPS = 4.0
-#: a run is simulated for at most this long [s]; speeds it has not reached by then are unscored
-T_MAX_S = 300.0
+#: the load bands reported apart, as fractions of the category's payload (issue 14's V3 target at
+#: ¼, ½ and ¾ payload); a band holds the points within ``LOAD_BAND_HALF_WIDTH`` x payload of its centre
+LOAD_BAND_FRACTIONS = (0.25, 0.5, 0.75)
+#: half width of a load band [fraction of payload]: the three bands tile 12.5-87.5 % of payload
+LOAD_BAND_HALF_WIDTH = 0.125
 
 
 @dataclass(frozen=True)
@@ -53,6 +67,15 @@ class Condition:
     slope_deg: float
     load_kg: float
     surface: str
+
+
+@dataclass(frozen=True)
+class Truth:
+    """A condition with its truth [m/s²] (NaN: unscored) and whether it is past top speed."""
+
+    condition: Condition
+    truth_mps2: float
+    past_top_speed: bool
 
 
 @dataclass(frozen=True)
@@ -72,19 +95,25 @@ def surface_mu(surface: str) -> float:
     return float(get_surface(surface).d)
 
 
+def vehicle_name(category: str, registry: LimitsRegistry) -> str:
+    """The vehicle preset behind the coefficient file of ``category`` (its ``meta.vehicle``)."""
+    return str(registry.limits(CATEGORIES[category].limits_key).meta.get("vehicle"))
+
+
 def draw_conditions(category: str, n: int, seed: int, registry: LimitsRegistry) -> list[Condition]:
     """``n`` random conditions: speed uniform on [0, the vehicle's top speed on the flat], slope over
-    the environments' grade range (the fitted slope domain), load over [0, payload], surface uniform."""
+    the environments' grade range (the fitted slope domain), load over [0, payload], surface uniform;
+    drawn from the stream (seed, index of the category), so categories do not share draws."""
     import dynamics
 
     if n <= 0:
         raise ConfigError("--n", f"must be a positive number of conditions, got {n}")
     cat = CATEGORIES[category]
     lim = registry.limits(cat.limits_key)
-    vehicle = dynamics.load_vehicle(str(lim.meta.get("vehicle")))
+    vehicle = dynamics.load_vehicle(vehicle_name(category, registry))
     v_top = dynamics.steady_top_speed_mps(vehicle, 0.0, 0.0)
     s_lo, s_hi = lim.domain("slope_deg")
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng([seed, sorted(CATEGORIES).index(category)])  # each category its own stream
     return [
         Condition(category, float(rng.uniform(0.0, v_top)), float(rng.uniform(s_lo, s_hi)),
                   float(rng.uniform(0.0, cat.max_load_kg)), str(rng.choice(SURFACES)))
@@ -92,16 +121,27 @@ def draw_conditions(category: str, n: int, seed: int, registry: LimitsRegistry) 
     ]
 
 
-def _simulate_truth(args: tuple[str, Condition]) -> tuple[float, bool]:
+def _simulate_truth(args: tuple[str, Condition]) -> Truth:
     """Worker: the truth of one condition (one speed-up run)."""
     import dynamics
 
-    vehicle_name, cond = args
-    vehicle = dynamics.load_vehicle(vehicle_name)
-    result = dynamics.simulate_speed_up(vehicle, slope_deg=cond.slope_deg, load_kg=cond.load_kg,
-                                        surface=cond.surface, t_max_s=T_MAX_S)
+    name, cond = args
+    vehicle = dynamics.load_vehicle(name)
+    result = envelope_run(vehicle, cond.slope_deg, cond.load_kg, cond.surface)
     env = envelope(result.series, cond.v_mps, str(result.summary["stop_reason"]))
-    return (math.nan if env.unknown[0] else float(env.a_mps2[0])), bool(env.past_top[0])
+    return Truth(cond, math.nan if env.unknown[0] else float(env.a_mps2[0]), bool(env.past_top[0]))
+
+
+def simulate_truths(category: str, n: int, seed: int, registry: LimitsRegistry, *, workers: int = 1,
+                    progress: bool = False) -> list[Truth]:
+    """The truth of ``n`` random conditions of ``category`` (one speed-up run each; ``registry``
+    names the vehicle and the slope domain, which every packaged model shares)."""
+    from dynamics.parallel import map_with_progress
+
+    name = vehicle_name(category, registry)
+    jobs = [(name, c) for c in draw_conditions(category, n, seed, registry)]
+    return map_with_progress(_simulate_truth, jobs, workers=workers, desc=f"audit {category}", progress=progress,
+                             chunksize=8)
 
 
 def env_bound_mps2(registry: LimitsRegistry, cond: Condition) -> float:
@@ -110,29 +150,23 @@ def env_bound_mps2(registry: LimitsRegistry, cond: Condition) -> float:
     return bound.upper_mps2(cond.v_mps, cond.slope_deg)
 
 
-def run_audit(category: str, n: int, seed: int, registry: LimitsRegistry, *, workers: int = 1,
-              progress: bool = False) -> list[AuditPoint]:
-    """Audit ``n`` random conditions of ``category`` (one speed-up run each)."""
-    from tqdm import tqdm
+def score(truths: Iterable[Truth], registry: LimitsRegistry) -> list[AuditPoint]:
+    """Every truth with the bound the environments apply under ``registry``'s limits model."""
+    return [AuditPoint(t.condition, t.truth_mps2, t.past_top_speed, env_bound_mps2(registry, t.condition))
+            for t in truths]
 
-    conditions = draw_conditions(category, n, seed, registry)
-    vehicle_name = str(registry.limits(CATEGORIES[category].limits_key).meta.get("vehicle"))
-    jobs = [(vehicle_name, c) for c in conditions]
-    bar = tqdm(total=len(jobs), desc=f"audit {category}", unit="run", disable=not progress)
-    if workers <= 1:
-        truths = []
-        for job in jobs:
-            truths.append(_simulate_truth(job))
-            bar.update(1)
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            truths = []
-            for out in pool.map(_simulate_truth, jobs, chunksize=8):
-                truths.append(out)
-                bar.update(1)
-    bar.close()
-    return [AuditPoint(c, t, past, env_bound_mps2(registry, c)) for c, (t, past) in zip(conditions, truths,
-                                                                                       strict=True)]
+
+def load_band_key(fraction: float) -> str:
+    """The report key of the load band around ``fraction`` of payload: ``"25_pct_payload"``."""
+    return f"{round(100 * fraction)}_pct_payload"
+
+
+def in_load_band(cond: Condition, fraction: float) -> bool:
+    """Whether the load of ``cond`` lies in the band around ``fraction`` of its category's payload:
+    [fraction - h, fraction + h) x payload, h = :data:`LOAD_BAND_HALF_WIDTH` (half open, so the
+    bands of :data:`LOAD_BAND_FRACTIONS` never share a point)."""
+    share = cond.load_kg / CATEGORIES[cond.category].max_load_kg
+    return fraction - LOAD_BAND_HALF_WIDTH <= share < fraction + LOAD_BAND_HALF_WIDTH
 
 
 def _worst(points: Sequence[AuditPoint], rel: np.ndarray) -> dict[str, Any] | None:
@@ -161,7 +195,8 @@ def _scored(points: Iterable[AuditPoint]) -> dict[str, Any]:
 
 def summarize(points: Sequence[AuditPoint]) -> dict[str, Any]:
     """Per surface (and ``all``): the figures of :func:`_scored`, the launch (v < LAUNCH_SPEED_MPS)
-    apart, and the points past top speed on the flat or uphill with a positive bound."""
+    apart, the load bands of :data:`LOAD_BAND_FRACTIONS` (``load_bands``, keyed by
+    :func:`load_band_key`), and the points past top speed on the flat or uphill with a positive bound."""
     out: dict[str, Any] = {}
     for surface in (*SURFACES, "all"):
         pts = [p for p in points if surface in ("all", p.condition.surface)]
@@ -169,8 +204,66 @@ def summarize(points: Sequence[AuditPoint]) -> dict[str, Any]:
         out[surface] = {
             **_scored(pts),
             "launch": _scored(p for p in pts if p.condition.v_mps < LAUNCH_SPEED_MPS),
+            "load_bands": {load_band_key(f): _scored(p for p in pts if in_load_band(p.condition, f))
+                           for f in LOAD_BAND_FRACTIONS},
             "past_top_speed_flat_or_uphill": len(past),
             "past_top_speed_positive_bound": sum(p.bound_mps2 > A_EPS_MPS2 for p in past),
             "unscored": sum(not math.isfinite(p.truth_mps2) for p in pts),
         }
     return out
+
+
+@dataclass(frozen=True)
+class LaunchCase:
+    """A fixed launch condition: grade [%] (positive uphill), load [fraction of payload], surface."""
+
+    label: str
+    grade_pct: float
+    load_fraction: float
+    surface: str
+
+
+#: the launch conditions of the audit figure
+LAUNCH_CASES = (
+    LaunchCase("flat, dry, empty", 0.0, 0.0, "dry_asphalt"),
+    LaunchCase("+6 % grade, dry, full load", 6.0, 1.0, "dry_asphalt"),
+    LaunchCase("flat, snow, empty", 0.0, 0.0, "snow"),
+)
+#: the speeds of a launch curve [m/s]: standstill to 8 m/s in 0.05 m/s steps
+LAUNCH_CURVE_V_MPS = np.linspace(0.0, 8.0, 161)
+
+
+@dataclass(frozen=True)
+class LaunchCurve:
+    """Truth and bounds of one category under one :class:`LaunchCase` at the speeds ``v_mps`` [m/s]:
+    ``truth_mps2`` the simulator's envelope [m/s²] (0 past the top or crawl speed, NaN unknown),
+    ``bounds_mps2`` the env's bound [m/s²] per limits model."""
+
+    category: str
+    case: LaunchCase
+    v_mps: NDArray[np.float64]
+    truth_mps2: NDArray[np.float64]
+    bounds_mps2: Mapping[str, NDArray[np.float64]]
+
+
+def launch_curves(category: str, registries: Mapping[str, LimitsRegistry],
+                  v_mps: NDArray[np.float64] = LAUNCH_CURVE_V_MPS) -> list[LaunchCurve]:
+    """One :class:`LaunchCurve` per :data:`LAUNCH_CASES` for ``category``: one speed-up each
+    (:func:`dynamics.sim.envelope.envelope_run`, the full-throttle :func:`dynamics.simulate_speed_up`),
+    its envelope (:func:`dynamics.sim.envelope.envelope`) and the env's bound under every model of
+    ``registries`` (model name -> registry) at the speeds ``v_mps`` [m/s]."""
+    import dynamics
+
+    first = next(iter(registries.values()))
+    vehicle = dynamics.load_vehicle(vehicle_name(category, first))
+    curves = []
+    for case in LAUNCH_CASES:
+        slope_deg = grade_pct_to_slope_deg(case.grade_pct)
+        load_kg = case.load_fraction * CATEGORIES[category].max_load_kg
+        run = envelope_run(vehicle, slope_deg, load_kg, case.surface)
+        truth = envelope(run.series, v_mps, str(run.summary["stop_reason"])).a_mps2
+        bounds = {model: np.array([env_bound_mps2(reg, Condition(category, float(v), slope_deg, load_kg,
+                                                                 case.surface)) for v in v_mps])
+                  for model, reg in registries.items()}
+        curves.append(LaunchCurve(category, case, np.asarray(v_mps, dtype=np.float64), truth, bounds))
+    return curves

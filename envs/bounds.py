@@ -4,7 +4,8 @@ Every maxaccel env bounds the acceleration it integrates with these functions (t
 family in :meth:`envs.bounded_vehicle.BoundedVehicleMixin.clip_actions`, the departure env in
 :mod:`envs.departure.traffic`). Per frame, positive slope = uphill:
 
-* **upper:** the category's fitted a_max(v, slope, load) [m/s²], evaluated at v >= 0;
+* **upper:** the category's a_max(v, slope, load, surface) [m/s²] under the env's limits model
+  (:class:`envs.accel_limits.LimitsRegistry`), evaluated at v >= 0;
 * **lower** (friction-respecting braking): ``a >= -(min(b_brake, mu g cos(alpha)) + g sin(alpha))``
   where b_brake is the category's brake capability (:mod:`envs.categories`) and mu the surface's
   peak friction coefficient: the tyres cannot transmit more than mu N, N = m g cos(alpha);
@@ -33,7 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dynamics.errors import ConfigError
-from envs.accel_limits import LimitsRegistry, ScalarAmax, grade_pct_to_slope_deg, slope_deg_to_grade_pct
+from envs.accel_limits import Evaluator, LimitsRegistry, grade_pct_to_slope_deg, slope_deg_to_grade_pct
 from envs.categories import G_MPS2, LoadDistribution, VehicleCategory
 from envs.checks import choice, real
 
@@ -51,13 +52,13 @@ class VehicleBound:
 
     category: VehicleCategory
     load_kg: float
-    a_max: ScalarAmax  #: a_max(v_mps, slope_deg) for this category and load [m/s²]
+    a_max: Evaluator  #: a_max(v_mps, slope_deg) [m/s²] for this category, load and surface
     surface_mu: float  #: peak tyre-road friction coefficient [-]
 
     @staticmethod
     def make(registry: LimitsRegistry, category: VehicleCategory, load_kg: float, surface_mu: float) -> VehicleBound:
         """The bound of a ``category`` vehicle carrying ``load_kg`` [kg] on a surface of friction ``surface_mu``."""
-        return VehicleBound(category, load_kg, registry.evaluator(category.limits_key, load_kg), surface_mu)
+        return VehicleBound(category, load_kg, registry.evaluator(category.limits_key, load_kg, surface_mu), surface_mu)
 
     def __deepcopy__(self, memo: dict[int, Any]) -> VehicleBound:
         return self  # immutable; highway-env deep-copies vehicles for predictions

@@ -37,8 +37,12 @@ class MaxAccelHighwayFastEnv(MaxAccelEnvMixin, HighwayEnvFast):
     **Episode end**: *terminated* on ego crash; *truncated* after ``duration`` (30 s; 1 Hz policy,
     5 Hz simulation).
 
-    **Config keys** (in addition to highway-env's): ``acceleration_limits``, ``limits_files``,
-    ``ego``, ``traffic_mix``, ``grade``, ``surface_mu``, ``ego_initial_speed_mps`` [m/s].
+    **Config keys** (in addition to highway-env's): ``acceleration_limits``, ``acceleration_model``,
+    ``limits_files``, ``ego``, ``traffic_mix``, ``grade``, ``surface_mu``, ``ego_initial_speed_mps``
+    [m/s]; see :mod:`envs.limits_env`. Change them between episodes with ``set_limits``.
+
+    ``acceleration_model`` (realistic mode): the a_max model, ``"envelope"`` (default: the best end-to-end
+    audit figures), ``"gear_spline"`` or ``"eq3"`` (the paper's); described in :mod:`envs.accel_limits`.
 
     **Info**: highway-env's keys plus ``acceleration_limits``, ``raw_command_mps2``,
     ``applied_acceleration_mps2``, ``a_max_mps2``, ``grade_pct``, ``ego_category``, ``ego_load_kg``.

@@ -58,8 +58,11 @@ class MaxAccelIntersectionEnv(MaxAccelEnvMixin, ConnectedLaneIntersectionEnv):
     *truncated* when ``duration`` (13 s at 1 Hz policy, 15 Hz simulation) elapses.
 
     **Config keys** (in addition to highway-env's): ``acceleration_limits`` ("realistic" |
-    "stock"), ``limits_files``, ``ego``, ``traffic_mix``, ``grade``, ``surface_mu``; see
+    "stock"), ``acceleration_model``, ``limits_files``, ``ego``, ``traffic_mix``, ``grade``, ``surface_mu``; see
     :mod:`envs.limits_env` and docs/envs.md. Change them between episodes with ``set_limits``.
+
+    ``acceleration_model`` (realistic mode): the a_max model, ``"envelope"`` (default: the best end-to-end
+    audit figures), ``"gear_spline"`` or ``"eq3"`` (the paper's); described in :mod:`envs.accel_limits`.
 
     **Info**: highway-env's keys plus ``acceleration_limits``, ``raw_command_mps2``,
     ``applied_acceleration_mps2``, ``a_max_mps2``, ``grade_pct``, ``ego_category``, ``ego_load_kg``.

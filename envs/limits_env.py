@@ -6,6 +6,9 @@ and only overrides methods; highway-env's classes are never modified.
 Config keys added (see docs/envs.md):
 
 ``acceleration_limits``  ``"realistic"`` (default) or ``"stock"`` (highway-env exactly)
+``acceleration_model``   the limits model of the realistic bound: ``"envelope"`` (default,
+                         :data:`envs.accel_limits.DEFAULT_MODEL`), ``"gear_spline"`` or ``"eq3"``
+                         (:data:`dynamics.limits.MODELS`, :class:`envs.accel_limits.LimitsRegistry`)
 ``limits_files``         ``{"V1": path, ...}`` overrides the packaged coefficient files
 ``ego``                  ``{"category": "V1", "load_kg": 0 | [low, high]}``
 ``traffic_mix``          ``{"V1": {"share": .6, "load_kg": [0, 300]}, ...}``
@@ -27,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from dynamics.errors import ConfigError
-from envs.accel_limits import LimitsRegistry
+from envs.accel_limits import DEFAULT_MODEL, LimitsRegistry, check_model
 from envs.action_check import check_action
 from envs.actions import bounded_action_factory
 from envs.bounded_vehicle import BOUNDED_TRAFFIC, BoundedVehicleMixin
@@ -45,8 +48,8 @@ from envs.grade import GradeSpec, draw_grade_overlay
 from envs.highway_config import HighwayConfigSchema
 
 #: the maxaccel config keys of the highway-env family (parsed by :class:`_Parsed` and the traffic check)
-MAXACCEL_KEYS = ("acceleration_limits", "limits_files", "ego", "traffic_mix", "grade", "surface_mu",
-                 "other_vehicles_type")
+MAXACCEL_KEYS = ("acceleration_limits", "acceleration_model", "limits_files", "ego", "traffic_mix", "grade",
+                 "surface_mu", "other_vehicles_type")
 
 
 class _Parsed:
@@ -54,11 +57,12 @@ class _Parsed:
 
     def __init__(self, config: Mapping[str, Any], registry: LimitsRegistry | None) -> None:
         self.mode = check_mode(config["acceleration_limits"])
+        self.model = check_model(config["acceleration_model"])
         self.ego: CategoryChoice = parse_ego(config["ego"])
         self.mix: CategoryChoice = parse_traffic_mix(config["traffic_mix"])
         self.grade: GradeSpec = GradeSpec.parse(config["grade"])
         self.surface_mu = check_surface_mu(config["surface_mu"])
-        self.registry = registry if registry is not None else LimitsRegistry(config["limits_files"])
+        self.registry = registry if registry is not None else LimitsRegistry(config["limits_files"], self.model)
         if self.mode == "realistic":
             self._check_domains()
 
@@ -96,6 +100,7 @@ class MaxAccelEnvMixin:
         config.update(
             {
                 "acceleration_limits": "realistic",
+                "acceleration_model": DEFAULT_MODEL,
                 "limits_files": {},
                 "ego": {"category": "V1", "load_kg": 0.0},
                 "traffic_mix": copy.deepcopy(DEFAULT_TRAFFIC_MIX),
@@ -116,8 +121,8 @@ class MaxAccelEnvMixin:
         self.CONFIG_SCHEMA.check(candidate, MAXACCEL_KEYS)
         traffic = self._traffic_class(candidate["other_vehicles_type"])
         previous = getattr(self, "_mx", None)
-        keep_registry = previous is not None and "limits_files" not in update
-        parsed = _Parsed(candidate, previous.registry if keep_registry and previous is not None else None)
+        keep = previous is not None and "limits_files" not in update and "acceleration_model" not in update
+        parsed = _Parsed(candidate, previous.registry if keep and previous is not None else None)
         road = getattr(self, "road", None)
         if road is not None:
             parsed.grade.check_edges(road.network)
@@ -141,8 +146,9 @@ class MaxAccelEnvMixin:
         traffic_mix: dict[str, Any] | None = None,
         limits_files: dict[str, str] | None = None,
         surface_mu: float | None = None,
+        acceleration_model: str | None = None,
     ) -> None:
-        """Change limit mode, grade distribution, ego/traffic categories or files between episodes.
+        """Change limit mode, limits model, grade distribution, ego/traffic categories or files between episodes.
 
         Takes effect at the next ``reset()``. Validated at once (ConfigError, config unchanged).
         Usable through ``vec_env.env_method("set_limits", acceleration_limits="stock")``.
@@ -156,6 +162,7 @@ class MaxAccelEnvMixin:
                 ("traffic_mix", traffic_mix),
                 ("limits_files", limits_files),
                 ("surface_mu", surface_mu),
+                ("acceleration_model", acceleration_model),
             )
             if value is not None
         }
@@ -165,6 +172,11 @@ class MaxAccelEnvMixin:
     def acceleration_limits(self) -> str:
         """The active mode, ``"stock"`` or ``"realistic"``."""
         return self._mx.mode
+
+    @property
+    def acceleration_model(self) -> str:
+        """The active limits model (:data:`dynamics.limits.MODELS`), e.g. ``"envelope"``."""
+        return self._mx.model
 
     def step(self, action: Any) -> Any:
         """highway-env's step, once the action is known to lie in the action space (:mod:`envs.action_check`)."""

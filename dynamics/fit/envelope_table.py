@@ -1,7 +1,7 @@
 """Beyond the paper: the tabulated envelope model of a_max(v, slope, load, surface).
 
 The model is the simulator's own envelope (:mod:`dynamics.sim.envelope`) on a full-factorial grid
-of speed-up runs — slopes × loads × surfaces (a grid file, ``configs/sweeps/*_envelope.yaml``) —
+of speed-up runs — slopes × loads × surfaces (a grid file, ``configs/envelope/*.yaml``) —
 read at speeds every ``v_step_mps`` from standstill, and interpolated in between:
 
 * **speed:** linearly, on a grid fine enough (0.25 m/s) that the upshift drops stay sharp;
@@ -11,6 +11,11 @@ read at speeds every ``v_step_mps`` from standstill, and interpolated in between
 * **surface:** linearly in the peak friction coefficient μ between the surface presets (dry 1.0,
   wet 0.82, snow 0.3, ice 0.1; dynamics.vehicle.surfaces), clamped to the presets' range; where
   traction limits, a grows with μ.
+
+**Before a shift** the nodes less than ``SHIFT_GUARD_MPS`` below the speed where the shift starts
+take the new gear's value (the first node at or above that speed) where it is lower: linear
+interpolation across the 16-40 % upshift drop would otherwise over-predict just after the shift,
+and neighbouring runs shift at slightly different speeds.
 
 **Past the top or crawl speed** of a run, where full throttle cannot accelerate, the table holds
 the run's last acceleration continued linearly (its slope over the last ``EXTRAPOLATE_MPS`` of
@@ -26,7 +31,6 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -35,16 +39,17 @@ from numpy.typing import NDArray
 
 from dynamics.errors import ConfigError
 from dynamics.limits import FileProvenance, coefficient_file
-from dynamics.sim.envelope import envelope
+from dynamics.parallel import map_with_progress
+from dynamics.sim.envelope import envelope, envelope_run
 
 #: speed step of the table [m/s]
 V_STEP_MPS = 0.25
+#: nodes this far [m/s] below a shift's start speed take the new gear's value where it is lower
+SHIFT_GUARD_MPS = 0.25
 #: past top speed the envelope continues with the slope of its last this many m/s of valid speeds
 EXTRAPOLATE_MPS = 2.0
 #: lowest value the past-top continuation takes [m/s²] (a vehicle well above its crawl speed)
 PAST_TOP_FLOOR_MPS2 = -3.0
-#: a run is simulated for at most this long [s]
-T_MAX_S = 300.0
 
 
 @dataclass(frozen=True)
@@ -93,48 +98,56 @@ def _past_top(v_grid: NDArray[np.float64], a: NDArray[np.float64], past: NDArray
     return out
 
 
-def _column(job: tuple[str, float, float, str, NDArray[np.float64]]) -> NDArray[np.float64]:
+def _guard_shifts(v_grid: NDArray[np.float64], a: NDArray[np.float64], reached: NDArray[np.bool_],
+                  shift_start_v: NDArray[np.float64], guard_mps: float) -> NDArray[np.float64]:
+    """``a`` with the nodes less than ``guard_mps`` below each shift's start speed lowered to the
+    first node at or above it (the new gear), where that is lower and was reached (module docstring)."""
+    out = a.copy()
+    for v_shift in shift_start_v:
+        j = int(np.searchsorted(v_grid, v_shift, side="left"))
+        if j >= v_grid.size or not reached[j]:
+            continue
+        before = (v_grid < v_shift) & (v_grid > v_shift - guard_mps - 1e-9)
+        out[before] = np.minimum(out[before], out[j])
+    return out
+
+
+def _column(job: tuple[str, float, float, str, NDArray[np.float64], float]) -> NDArray[np.float64]:
     """Worker: the envelope of one run on the speed grid."""
     import dynamics
 
-    vehicle_ref, slope_deg, load_kg, surface, v_grid = job
+    vehicle_ref, slope_deg, load_kg, surface, v_grid, guard_mps = job
     vehicle = dynamics.load_vehicle(vehicle_ref)
-    run = dynamics.simulate_speed_up(vehicle, slope_deg=slope_deg, load_kg=load_kg, surface=surface, t_max_s=T_MAX_S)
+    run = envelope_run(vehicle, slope_deg, load_kg, surface)
     env = envelope(run.series, v_grid, str(run.summary["stop_reason"]))
+    shift = np.asarray(run.series["shift_in_progress"], dtype=bool)
+    starts = np.flatnonzero(shift[1:] & ~shift[:-1]) + 1
+    a = _guard_shifts(v_grid, env.a_mps2, ~(env.past_top | env.unknown),
+                      np.asarray(run.series["v_mps"], dtype=np.float64)[starts], guard_mps)
     # a run that ended on its time limit still crept on (or was stuck, as a car on a snowy 10 %
     # upgrade): above its last speed it is continued like a run past its top speed
-    return _past_top(v_grid, env.a_mps2, env.past_top | env.unknown)
+    return _past_top(v_grid, a, env.past_top | env.unknown)
 
 
 def build_table(vehicle_ref: str, slopes_deg: Sequence[float], loads_kg: Sequence[float], surfaces: Sequence[str],
-                *, v_max_mps: float, workers: int = 1, progress: bool = False) -> EnvelopeTable:
+                *, v_max_mps: float, v_step_mps: float = V_STEP_MPS, shift_guard_mps: float = SHIFT_GUARD_MPS,
+                workers: int = 1, progress: bool = False) -> EnvelopeTable:
     """Simulate every (slope, load, surface) of the grid and tabulate the envelopes (one run each)."""
-    from tqdm import tqdm
-
     import dynamics
     from dynamics.vehicle.surfaces import get_surface
 
     vehicle = dynamics.load_vehicle(vehicle_ref)
     if not (math.isfinite(v_max_mps) and v_max_mps > 0):
         raise ConfigError("v_max_mps", f"must be a positive speed, got {v_max_mps!r}")
-    v_grid = np.arange(0.0, v_max_mps + V_STEP_MPS / 2, V_STEP_MPS)
+    if not (math.isfinite(v_step_mps) and 0.01 <= v_step_mps <= 2.0):
+        raise ConfigError("v_step_mps", f"must be a speed step in 0.01..2 m/s, got {v_step_mps!r}")
+    v_grid = np.arange(0.0, v_max_mps + v_step_mps / 2, v_step_mps)
     mus = [float(get_surface(s).d) for s in surfaces]
     order = np.argsort(mus)
     surfaces = [surfaces[i] for i in order]
-    jobs = [(vehicle_ref, float(s), float(m), surf, v_grid)
+    jobs = [(vehicle_ref, float(s), float(m), surf, v_grid, shift_guard_mps)
             for s, m, surf in itertools.product(slopes_deg, loads_kg, surfaces)]
-    bar = tqdm(total=len(jobs), desc=f"envelope {vehicle.name}", unit="run", disable=not progress)
-    cols: list[NDArray[np.float64]] = []
-    if workers <= 1:
-        for job in jobs:
-            cols.append(_column(job))
-            bar.update(1)
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for col in pool.map(_column, jobs, chunksize=4):
-                cols.append(col)
-                bar.update(1)
-    bar.close()
+    cols = map_with_progress(_column, jobs, workers=workers, desc=f"envelope {vehicle.name}", progress=progress)
     grid = np.array(cols).reshape(len(slopes_deg), len(loads_kg), len(surfaces), v_grid.size)
     return EnvelopeTable(v_grid, np.asarray(slopes_deg, float), np.asarray(loads_kg, float),
                          np.asarray(sorted(mus), float), np.transpose(grid, (3, 0, 1, 2)),

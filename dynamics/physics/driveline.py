@@ -208,8 +208,12 @@ def driveline_switch(
     :func:`update_driveline` changes the state (used as an event by adaptive integrators)."""
     mode = int(ctrl[C_MODE])
     if mode == MODE_LAUNCH:
+        # the launch ends when the gearbox input has caught up with the engine's launch speed (or the
+        # converter's coupling point): from there on a slipping clutch could not pass positive torque,
+        # whether or not its engagement ramp has finished (a V3 ramp of 2 s held first gear to 5.4 m/s,
+        # input at 5200 rpm against a 1980 rpm rev limit)
         lock_speed = p[LAUNCH_RAD] * (p[TC_SR_COUPLE] if p[IS_AUTOMATIC] > 0.0 else 1.0)
-        return min(diag[D_ENGINE_RAD] - lock_speed, t - ctrl[C_T_START] - p[CLUTCH_ENGAGE_S])
+        return diag[D_ENGINE_RAD] - lock_speed
     if mode == MODE_SHIFTING:
         return t - ctrl[C_T_SHIFT_END]
     gate = t - ctrl[C_T_START] - p[MIN_TIME_IN_GEAR_S]

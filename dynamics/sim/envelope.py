@@ -13,7 +13,16 @@ end-to-end audit of the environments' limits (:mod:`envs.audit`).
   takes ``a`` of the first valid step after it (the new gear), never the old gear's higher value.
 * A speed the run never reaches is **past top speed** (or past the crawl speed on an upgrade):
   full throttle cannot accelerate there, so the envelope is 0 and the point is flagged. A run that
-  ended on its time limit leaves the speeds above its last speed unknown (NaN).
+  ended on its time limit has reached its crawl speed if its mean acceleration over the last
+  ``CRAWL_WINDOW_S`` of valid steps is below ``CRAWL_ACCEL_MPS2``: the speeds above are past its
+  top speed too. Otherwise they are unknown (NaN).
+
+**The run** whose envelope this is (:func:`envelope_run`) is the full-throttle speed-up of
+:func:`dynamics.simulate_speed_up` without its low-acceleration stop (``accel_stop_mps2 = 0``):
+that stop averages the acceleration over 0.5 s outside shifts but not over the settling after them,
+and on ice the wheels re-gripping after an upshift give such a dip (V3, -0.5 deg, 6.2 t: stopped at
+1.0 m/s after the first upshift; without the stop the same run reaches 24.5 m/s). The run ends at
+its top speed, on rolling back, or after ``T_MAX_S``.
 """
 
 from __future__ import annotations
@@ -25,12 +34,19 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dynamics.sim.manoeuvre import simulate_speed_up
 from dynamics.sim.sampling import settle_mask
 
 #: skipped after the end of every shift [s] (the cars' database sampling rule uses 0.2 s, V3's 0.3 s)
 SETTLE_S = 0.3
 #: skipped at the start of the launch [s]: the clutch engages in 0.3 s (dynamics.vehicle.defaults)
 ENGAGE_S = 0.4
+#: an envelope run is simulated for at most this long [s] (a loaded V3 reaches its top speed in < 150 s)
+T_MAX_S = 300.0
+#: a run on its time limit has reached its crawl speed if its mean acceleration over the last
+#: CRAWL_WINDOW_S [s] of valid steps is below CRAWL_ACCEL_MPS2 [m/s²] (the speed-up's own stop threshold)
+CRAWL_WINDOW_S = 5.0
+CRAWL_ACCEL_MPS2 = 0.05
 
 
 @dataclass(frozen=True)
@@ -52,6 +68,22 @@ def _valid_steps(series: Mapping[str, Any], settle_s: float, engage_s: float) ->
     return ~shift & ~settle_mask(t, shift, settle_s) & (t >= engage_s)
 
 
+def _crawled(series: Mapping[str, Any], valid: NDArray[np.bool_]) -> bool:
+    """True if the mean acceleration of the valid steps in the run's last CRAWL_WINDOW_S is below
+    CRAWL_ACCEL_MPS2 (the run has reached its crawl speed)."""
+    t = np.asarray(series["t_s"], dtype=np.float64)
+    last = valid & (t >= t[-1] - CRAWL_WINDOW_S)
+    return bool(last.any()) and float(np.mean(np.asarray(series["a_mps2"], dtype=np.float64)[last])) < CRAWL_ACCEL_MPS2
+
+
+def envelope_run(vehicle: Any, slope_deg: float, load_kg: float, surface: str) -> Any:
+    """The speed-up run of ``vehicle`` on ``slope_deg`` [deg] with ``load_kg`` [kg] on ``surface`` whose
+    envelope is the truth (module docstring): :func:`dynamics.simulate_speed_up` without its
+    low-acceleration stop, for at most ``T_MAX_S``."""
+    return simulate_speed_up(vehicle, slope_deg=slope_deg, load_kg=load_kg, surface=surface, t_max_s=T_MAX_S,
+                             accel_stop_mps2=0.0)
+
+
 def envelope(series: Mapping[str, Any], v_mps: ArrayLike, stop_reason: str, *,
              settle_s: float = SETTLE_S, engage_s: float = ENGAGE_S) -> Envelope:
     """The envelope of one run at the speeds ``v_mps`` [m/s] (rules: module docstring).
@@ -64,7 +96,7 @@ def envelope(series: Mapping[str, Any], v_mps: ArrayLike, stop_reason: str, *,
     valid = _valid_steps(series, settle_s, engage_s)
     out = np.full(v_query.shape, np.nan)
     beyond = v_query > float(v.max())
-    unknown = beyond & (stop_reason == "time_limit")
+    unknown = beyond & (stop_reason == "time_limit" and not _crawled(series, valid))
     past_top = beyond & ~unknown
     out[past_top] = 0.0
     idx = np.flatnonzero(valid)

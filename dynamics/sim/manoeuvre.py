@@ -22,7 +22,7 @@ from dynamics.vehicle.surfaces import get_surface
 #: model version of the 7-DOF car (dynamics.physics.model_car); the change log of versions is in docs/model.md
 MODEL_VERSION = "car-7dof-3"
 #: model version of the 18-DOF tractor-semitrailer (dynamics.physics.model_truck)
-TRUCK_MODEL_VERSION = "truck-18dof-3"
+TRUCK_MODEL_VERSION = "truck-18dof-4"
 #: the run ends within this fraction of the steady top speed
 TOP_SPEED_FRACTION = 0.98
 MAX_SLOPE_DEG = 30.0
@@ -147,7 +147,10 @@ def simulate_speed_up(
     mu = peak_coefficient(setup.driven_static_load_n, setup.p[mc.FZ0_F], setup.p)
     v_top = steady_top_speed_mps(vehicle, slope_deg, load_kg, traction_limit_n=mu * setup.driven_static_load_n)
     stop = it.StopRule(
-        t_max_s=t_max_s, v_stop_mps=top_speed_fraction * v_top if v_top > 0 else 0.0, accel_stop_mps2=accel_stop_mps2
+        t_max_s=t_max_s, v_stop_mps=top_speed_fraction * v_top if v_top > 0 else 0.0,
+        # 0 switches the low-acceleration stop off: the kernel stops when the mean is below the threshold,
+        # which a transient dip below 0 (wheels re-gripping after a shift on ice) would otherwise be
+        accel_stop_mps2=accel_stop_mps2 if accel_stop_mps2 > 0 else -math.inf,
     )
     check_step_count(setup, stop, opts, integrator)
     records, ctrl = it.integrate_speed_up(setup, integrator, stop, opts)

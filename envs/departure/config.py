@@ -12,7 +12,7 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 from dynamics.errors import ConfigError
-from envs.accel_limits import LimitsRegistry
+from envs.accel_limits import DEFAULT_MODEL, LimitsRegistry, check_model
 from envs.bounds import FittedUse, check_fitted_domains, check_mode, check_surface_mu
 from envs.categories import (
     DEFAULT_SURFACE_MU,
@@ -81,6 +81,7 @@ _REWARD_KEYS = tuple(f.name for f in fields(RewardWeights))
 
 DEFAULT_CONFIG: dict[str, Any] = {
     "acceleration_limits": "realistic",
+    "acceleration_model": DEFAULT_MODEL,
     "control": "stop_sign",
     "action_type": "continuous",
     "action_mapping": "nominal",
@@ -115,6 +116,7 @@ class DepartureSettings:
     """Validated config of one :class:`envs.departure.env.IntersectionDepartureEnv` (see :meth:`parse`)."""
 
     mode: str  #: ``acceleration_limits``
+    model: str  #: ``acceleration_model``, the model of ``registry``
     control: str  #: "stop_sign" or "signal"
     action_type: str  #: "continuous" or "discrete"
     action_mapping: str  #: "nominal" or "feasible"
@@ -138,7 +140,9 @@ class DepartureSettings:
 
     @staticmethod
     def parse(config: Mapping[str, Any], registry: LimitsRegistry) -> DepartureSettings:
-        """Validate ``config`` (all keys of :data:`DEFAULT_CONFIG`); ConfigError naming the first bad key."""
+        """Validate ``config`` (all keys of :data:`DEFAULT_CONFIG`); ConfigError naming the first bad key.
+
+        ``registry``: the limits of ``config`` (:func:`make_registry`, which checks ``acceleration_model``)."""
         check_config_keys(config)
         mode = check_mode(config["acceleration_limits"])
         control = choice("control", config["control"], ("stop_sign", "signal"))
@@ -159,7 +163,7 @@ class DepartureSettings:
         wait = _signal_wait(config["signal_wait_s"])
         mu = check_surface_mu(config["surface_mu"])
         out = DepartureSettings(
-            mode=mode, control=control, action_type=action_type, action_mapping=action_mapping,
+            mode=mode, model=registry.model, control=control, action_type=action_type, action_mapping=action_mapping,
             nominal_lo_mps2=nominal_lo, nominal_hi_mps2=nominal_hi, manoeuvres=manoeuvres, ego=ego,
             grade_pct=grade, flow_vph=flow, mix=mix, traffic_speed_mps=speed, queue_length=queue,
             features=features, vehicles_per_lane=vehicles_per_lane, reward=reward, duration_s=duration,
@@ -176,6 +180,12 @@ class DepartureSettings:
         mix_grades = self.grade_pct if self.queue_length > 0 else (0.0, 0.0)
         return [FittedUse("ego_load_kg", cat, load, self.grade_pct) for cat, load in self.ego.drawable()] + [
             FittedUse(f"traffic_mix.{cat.name}", cat, load, mix_grades) for cat, load in self.mix.drawable()]
+
+
+def make_registry(config: Mapping[str, Any]) -> LimitsRegistry:
+    """The limits of ``config``: its ``limits_files`` under its ``acceleration_model`` (ConfigError naming
+    the key)."""
+    return LimitsRegistry(config["limits_files"], check_model(config["acceleration_model"]))
 
 
 def check_config_keys(config: Any) -> Mapping[str, Any]:

@@ -16,7 +16,6 @@ import numpy as np
 from gymnasium import spaces
 
 from dynamics.errors import ConfigError
-from envs.accel_limits import LimitsRegistry
 from envs.action_check import check_action
 from envs.bounds import VehicleBound
 from envs.categories import CATEGORIES, VehicleCategory
@@ -28,6 +27,7 @@ from envs.departure.config import (
     STOCK_EGO_ACC_MPS2,
     DepartureSettings,
     check_config_keys,
+    make_registry,
 )
 from envs.departure.metrics import EpisodeMetrics, StepTally, step_reward
 from envs.departure.observation import OBS_BOUND, ObservationLayout, build_observation, observation_size
@@ -73,11 +73,14 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     An action outside the action space (wrong shape, dtype, NaN, out of [-1, 1], None, ...) is refused
     with :class:`envs.action_check.ActionError` before anything moves.
 
-    **Bounds** (``acceleration_limits``): ``"realistic"``: above a_max(v, grade, load) of the ego's
-    category (``dynamics.load_limits``), below -(min(b_brake, mu g cos a) + g sin a) (see
+    **Bounds** (``acceleration_limits``): ``"realistic"``: above a_max(v, grade, load, μ) of the ego's
+    category under ``acceleration_model`` (below), below -(min(b_brake, mu g cos a) + g sin a) (see
     :mod:`envs.bounds`); traffic likewise. ``"stock"``: highway-env's idealized limits,
     ego +-5 m/s², traffic IDM clipped at +-6 m/s², grade without effect. Both: sizes and IDM
     parameters per category, and nobody rolls backwards.
+
+    ``acceleration_model`` (realistic mode): the a_max model, ``"envelope"`` (default: the best end-to-end
+    audit figures), ``"gear_spline"`` or ``"eq3"`` (the paper's); described in :mod:`envs.accel_limits`.
 
     **Observation space**: ``Box(-5, 5, (n,), float32)``, see :mod:`envs.departure.observation`: the
     switchable ego features (``observation_features``: speed, applied_acceleration, last_command,
@@ -138,7 +141,7 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
         super().__init__()
         self.render_mode = render_mode
         candidate = {**DEFAULT_CONFIG, **check_config_keys({} if config is None else config)}
-        self._registry = LimitsRegistry(candidate["limits_files"])
+        self._registry = make_registry(candidate)
         #: settings of the next episode (``set_conditions`` replaces them)
         self._settings = DepartureSettings.parse(candidate, self._registry)
         self.config: dict[str, Any] = copy.deepcopy(candidate)
@@ -176,8 +179,8 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
                 raise ConfigError(key, "changes the observation/action space; make a new env instead")
         candidate = {**self.config, **check_config_keys(kwargs)}
         registry = self._registry
-        if "limits_files" in kwargs:
-            registry = LimitsRegistry(kwargs["limits_files"])
+        if "limits_files" in kwargs or "acceleration_model" in kwargs:
+            registry = make_registry(candidate)
         settings = DepartureSettings.parse(candidate, registry)
         self.config, self._settings, self._registry = copy.deepcopy(candidate), settings, registry
 
@@ -185,6 +188,11 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     def acceleration_limits(self) -> str:
         """The mode of the next episode, ``"stock"`` or ``"realistic"``."""
         return self._settings.mode
+
+    @property
+    def acceleration_model(self) -> str:
+        """The limits model of the next episode (:data:`dynamics.limits.MODELS`), e.g. ``"envelope"``."""
+        return self._settings.model
 
     # ---------------------------------------------------------------- episode set-up
     def _bound(self, name: str, load_kg: float) -> VehicleBound | None:

@@ -9,9 +9,9 @@ import pytest
 
 import dynamics
 from dynamics.errors import ConfigError
-from dynamics.fit.envelope_table import _past_top, build_table
+from dynamics.fit.envelope_table import SHIFT_GUARD_MPS, _guard_shifts, _past_top, build_table
 from dynamics.limits import FileProvenance, TableBasis, limits_from_dict
-from dynamics.sim.envelope import ENGAGE_S, SETTLE_S, envelope
+from dynamics.sim.envelope import CRAWL_ACCEL_MPS2, ENGAGE_S, SETTLE_S, envelope, envelope_run
 
 
 def _series(t, v, a, shift=None):
@@ -35,6 +35,37 @@ def test_envelope_skips_the_engagement_and_shifts_and_zeroes_past_top_speed():
     assert env.past_top.tolist() == [False] * 5 + [True] and env.a_mps2[5] == 0.0
     timed_out = envelope(_series(t, v, a, shift), [50.0], "time_limit")
     assert timed_out.unknown[0] and np.isnan(timed_out.a_mps2[0])
+
+
+def test_a_run_on_its_time_limit_that_has_stopped_accelerating_is_past_its_crawl_speed():
+    t = np.arange(0.0, 60.0, 0.1)
+    a = 1.0 * np.exp(-t / 4.0)  # creeping towards a crawl speed of 4 m/s
+    v = 4.0 * (1.0 - np.exp(-t / 4.0))
+    crawl = envelope(_series(t, v, a), [2.0, 4.5], "time_limit")
+    assert a[-50:].mean() < CRAWL_ACCEL_MPS2
+    assert crawl.past_top.tolist() == [False, True] and not crawl.unknown.any() and crawl.a_mps2[1] == 0.0
+    still = envelope(_series(t[:100], v[:100], a[:100]), [3.9], "time_limit")  # still at 0.08 m/s² after 10 s
+    assert still.unknown[0]
+
+
+def test_an_ice_launch_is_not_ended_by_the_dip_after_the_first_upshift():
+    truck = dynamics.load_vehicle("v3_tractor_semitrailer")
+    stopped = dynamics.simulate_speed_up(truck, slope_deg=-0.5, load_kg=6231.25, surface="ice", t_max_s=300.0)
+    run = envelope_run(truck, -0.5, 6231.25, "ice")
+    assert stopped.summary["stop_reason"] == "acceleration_below_threshold" and max(stopped.series["v_mps"]) < 2.0
+    assert run.summary["stop_reason"] == "top_speed" and max(run.series["v_mps"]) > 20.0
+
+
+def test_nodes_just_below_a_shift_take_the_new_gears_value():
+    v = np.arange(0.0, 3.01, 0.25)
+    a = np.where(v < 1.6, 2.0, 1.2)  # an upshift starting at 1.6 m/s
+    reached = np.ones(v.size, bool)
+    out = _guard_shifts(v, a, reached, np.array([1.6]), SHIFT_GUARD_MPS)
+    lowered = (v < 1.6) & (v > 1.6 - SHIFT_GUARD_MPS)
+    assert lowered.sum() == 1 and np.all(out[lowered] == 1.2)
+    np.testing.assert_array_equal(out[~lowered], a[~lowered])
+    beyond = _guard_shifts(v, a, v < 1.6, np.array([1.6]), SHIFT_GUARD_MPS)  # the new gear never reached
+    np.testing.assert_array_equal(beyond, a)
 
 
 def test_past_top_continuation_falls_and_never_exceeds_zero():
@@ -99,8 +130,13 @@ def test_a_built_table_reproduces_its_runs_at_the_nodes():
     table = build_table("v1_pc_si", [0.0, 6.0], [0.0, 440.0], ["dry_asphalt", "snow"], v_max_mps=12.0)
     lim = limits_from_dict(json.loads(json.dumps(table.to_limits_dict(FileProvenance("V1", "v1_pc_si", "m", "x")))))
     car = dynamics.load_vehicle("v1_pc_si")
-    run = dynamics.simulate_speed_up(car, slope_deg=6.0, load_kg=440.0, surface="snow", t_max_s=300.0)
-    v = np.array([0.0, 1.0, 5.0, 11.0])
+    run = envelope_run(car, 6.0, 440.0, "snow")
+    v = np.arange(0.0, 12.01, 0.25)
     env = envelope(run.series, v, run.summary["stop_reason"])
-    np.testing.assert_allclose(lim.a_max(v, 6.0, 440.0, 0.3), np.round(env.a_mps2, 5), atol=1e-9)
+    shift = np.asarray(run.series["shift_in_progress"], bool)
+    starts = np.asarray(run.series["v_mps"])[np.flatnonzero(shift[1:] & ~shift[:-1]) + 1]
+    guarded = (v[:, None] < starts) & (v[:, None] > starts - SHIFT_GUARD_MPS)
+    keep = ~guarded.any(axis=1) & ~env.past_top & ~env.unknown
+    assert keep.sum() > 30
+    np.testing.assert_allclose(lim.a_max(v[keep], 6.0, 440.0, 0.3), np.round(env.a_mps2[keep], 5), atol=1e-9)
     assert lim.a_max(3.0, 0.0, 0.0, 1.0) > lim.a_max(3.0, 0.0, 0.0, 0.3) > 0  # friction limits the launch

@@ -100,4 +100,4 @@ def test_bad_files_on_disk_are_one_line(tmp_path: Path) -> None:
 
 def test_packaged_categories_load_by_name() -> None:
     for key in PACKAGED_FILES:
-        assert load_limits(key).category == key
+        assert load_limits(key).category == key.split(":")[0]  # "V1:envelope" is a V1 file

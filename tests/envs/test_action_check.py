@@ -40,7 +40,7 @@ DISCRETE_GOOD = [0, 1, np.int64(2), np.int32(1), np.array(2), np.uint8(0)]
 def made(limits_files):
     out = {}
     for key, (env_id, config) in CASES.items():
-        out[key] = gym.make(env_id, config={"limits_files": limits_files, **config})
+        out[key] = gym.make(env_id, config={"acceleration_model": "eq3", "limits_files": limits_files, **config})
         out[key].reset(seed=0)
     return out
 
@@ -98,7 +98,7 @@ def test_valid_discrete_actions_in_every_form_step(made, key, action):
 @pytest.mark.parametrize("key", list(CASES))
 def test_the_first_step_through_the_passive_env_checker_gives_the_action_error(limits_files, key):
     env_id, config = CASES[key]
-    env = gym.make(env_id, config={"limits_files": limits_files, **config})
+    env = gym.make(env_id, config={"acceleration_model": "eq3", "limits_files": limits_files, **config})
     env.reset(seed=0)
     with pytest.raises(ActionError):
         env.step(None)  # the first step is the one gymnasium's PassiveEnvChecker inspects

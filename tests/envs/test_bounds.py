@@ -11,8 +11,8 @@ from highway_env.road.road import Road, RoadNetwork
 
 import envs  # noqa: F401
 from dynamics.errors import ConfigError
-from dynamics.limits import load_limits
-from envs.accel_limits import ScalarAmax, grade_pct_to_slope_deg
+from dynamics.limits import load_limits, packaged_name
+from envs.accel_limits import ScalarAmax, grade_pct_to_slope_deg, scalar_evaluator
 from envs.bounded_vehicle import (
     BoundedBicycleVehicle,
     BoundedIDMVehicle,
@@ -21,15 +21,15 @@ from envs.bounded_vehicle import (
     BoundedVehicle,
 )
 from envs.bounds import VehicleBound
-from envs.categories import CATEGORIES, G_MPS2
+from envs.categories import CATEGORIES, DEFAULT_SURFACE_MU, G_MPS2
 from envs.grade import GradeProfile, RoadGrade
 
 SIM_HZ = 15
 
 
-def _straight_highway(limits_files, grade_pct, category, load_kg, **extra):
+def _straight_highway(limits_files, grade_pct, category, load_kg, model="eq3", **extra):
     config = {
-        "limits_files": limits_files,
+        "acceleration_model": model, "limits_files": limits_files,
         "action": {"type": "ContinuousAction", "longitudinal": True, "lateral": False},
         "vehicles_count": 0,
         "lanes_count": 1,
@@ -64,14 +64,15 @@ def _packaged_or_skip() -> dict[str, str]:
     return {}
 
 
-@pytest.mark.parametrize("source", ["synthetic", "packaged"])
-def test_loaded_v3_on_4pct_upgrade_reaches_integral_of_its_a_max_curve(limits_files, source):
+@pytest.mark.parametrize("source,model", [("synthetic", "eq3"), ("packaged", "eq3"), ("packaged", "gear_spline"),
+                                          ("packaged", "envelope")])
+def test_loaded_v3_on_4pct_upgrade_reaches_integral_of_its_a_max_curve(limits_files, source, model):
     files = limits_files if source == "synthetic" else _packaged_or_skip()
     load_kg = 24000.0
     steps = 20  # 20 s at 1 Hz policy, 15 Hz simulation
-    env = _straight_highway(files, 4.0, "V3", load_kg)
+    env = _straight_highway(files, 4.0, "V3", load_kg, model)
     speeds, infos = _full_throttle(env, steps)
-    a_max = ScalarAmax(load_limits(files.get("V3", "V3")), load_kg)
+    a_max = scalar_evaluator(load_limits(files.get("V3", packaged_name("V3", model))), load_kg, DEFAULT_SURFACE_MU)
     slope = grade_pct_to_slope_deg(4.0)
     # the explicit-Euler integral highway-env performs, frame by frame
     v, dt, expected = 0.0, 1.0 / SIM_HZ, []
@@ -89,11 +90,11 @@ def test_loaded_v3_on_4pct_upgrade_reaches_integral_of_its_a_max_curve(limits_fi
     assert infos[-1]["applied_acceleration_mps2"] == pytest.approx(infos[-1]["a_max_mps2"])
     assert infos[-1]["grade_pct"] == 4.0
     # a car on the flat reaches much more in the same time
-    car = _straight_highway(files, 0.0, "V1", 0.0)
+    car = _straight_highway(files, 0.0, "V1", 0.0, model)
     car_speeds, _ = _full_throttle(car, steps)
     assert car_speeds[-1] > 1.5 * speeds[-1]
     # and stock mode (5 m/s² command, no bound) even more
-    stock = _straight_highway(files, 4.0, "V3", load_kg, acceleration_limits="stock")
+    stock = _straight_highway(files, 4.0, "V3", load_kg, model, acceleration_limits="stock")
     stock_speeds, _ = _full_throttle(stock, 5)
     assert stock_speeds[-1] > 24.0
 
@@ -177,7 +178,8 @@ def test_raw_command_is_kept_across_frames_while_applied_follows_a_max(limits_fi
 def test_traffic_in_intersection_stays_within_bounds(limits_files):
     env = gym.make(
         "maxaccel/Intersection-v0",
-        config={"limits_files": limits_files, "grade": {"grade_pct": 5.0, "uphill_heading_deg": 90.0}},
+        config={"acceleration_model": "eq3", "limits_files": limits_files,
+                "grade": {"grade_pct": 5.0, "uphill_heading_deg": 90.0}},
     )
     env.reset(seed=3)
     seen = 0

@@ -7,12 +7,14 @@ import pytest
 
 import envs
 from dynamics.errors import ConfigError
+from dynamics.limits import MODELS, packaged_name
 from envs.highway import MaxAccelHighwayFastEnv
 from envs.intersection import MaxAccelIntersectionEnv
 
 
 def _make(limits_files, **config):
-    return gym.make("maxaccel/Intersection-v0", config={"limits_files": limits_files, **config})
+    return gym.make("maxaccel/Intersection-v0",
+                    config={"acceleration_model": "eq3", "limits_files": limits_files, **config})
 
 
 @pytest.mark.parametrize(
@@ -48,14 +50,15 @@ def test_missing_limits_file_names_the_config_key(tmp_path):
         gym.make("maxaccel/Intersection-v0", config={"limits_files": {"V1": str(tmp_path / "x.json")}})
 
 
-def test_missing_packaged_files_only_matter_in_realistic_mode(monkeypatch):
+@pytest.mark.parametrize("model", sorted(MODELS))
+def test_missing_packaged_files_only_matter_in_realistic_mode(monkeypatch, model):
     import dynamics.limits as dl
 
     for key in ("V1", "V2", "V3"):
-        monkeypatch.setitem(dl.PACKAGED_FILES, key, f"missing_{key}.json")
+        monkeypatch.setitem(dl.PACKAGED_FILES, packaged_name(key, model), f"missing_{key}.json")
     with pytest.raises(ConfigError, match="limits_files.V1"):
-        gym.make("maxaccel/Intersection-v0")
-    env = gym.make("maxaccel/Intersection-v0", config={"acceleration_limits": "stock"})
+        gym.make("maxaccel/Intersection-v0", config={"acceleration_model": model})
+    env = gym.make("maxaccel/Intersection-v0", config={"acceleration_limits": "stock", "acceleration_model": model})
     env.reset(seed=0)  # stock mode needs no coefficient file
 
 
@@ -72,7 +75,8 @@ def test_category_not_drawn_with_zero_share_is_not_loaded(limits_files):
     files = {"V1": limits_files["V1"]}
     env = gym.make(
         "maxaccel/Intersection-v0",
-        config={"limits_files": files, "traffic_mix": {"V1": {"share": 1.0}}, "ego": {"category": "V1"}},
+        config={"acceleration_model": "eq3", "limits_files": files, "traffic_mix": {"V1": {"share": 1.0}},
+                "ego": {"category": "V1"}},
     )
     env.reset(seed=0)
     assert list(env.unwrapped._mx.registry._limits) == ["V1"]
@@ -139,7 +143,7 @@ INTERSECTION, HIGHWAY = "maxaccel/Intersection-v0", "maxaccel/HighwayFast-v0"
 )
 def test_every_highway_env_key_is_type_and_range_checked(limits_files, env_id, config, field):
     with pytest.raises(ConfigError) as err:
-        gym.make(env_id, config={"limits_files": limits_files, **config})
+        gym.make(env_id, config={"acceleration_model": "eq3", "limits_files": limits_files, **config})
     assert type(err.value) is ConfigError and err.value.field == field
     assert "\n" not in str(err.value)
 
@@ -171,7 +175,7 @@ def test_every_allowed_traffic_class_maps_to_a_bounded_class(env_cls, limits_fil
     from envs.bounded_vehicle import BoundedVehicleMixin
 
     for path in {*env_cls.TRAFFIC_CLASSES, *env_cls.TRAFFIC_CLASSES.values()}:
-        env = env_cls(config={"limits_files": limits_files, "other_vehicles_type": path})
+        env = env_cls(config={"acceleration_model": "eq3", "limits_files": limits_files, "other_vehicles_type": path})
         assert issubclass(utils.class_from_path(env.config["other_vehicles_type"]), BoundedVehicleMixin)
 
 
@@ -228,13 +232,13 @@ DEPARTURE = "maxaccel/IntersectionDeparture-v0"
 )
 def test_every_departure_key_is_type_and_range_checked(limits_files, config, field):
     with pytest.raises(ConfigError) as err:
-        gym.make(DEPARTURE, config={"limits_files": limits_files, **config})
+        gym.make(DEPARTURE, config={"acceleration_model": "eq3", "limits_files": limits_files, **config})
     assert type(err.value) is ConfigError and err.value.field == field
     assert "\n" not in str(err.value)
 
 
 def test_invalid_set_conditions_leaves_the_departure_config_unchanged(limits_files):
-    env = gym.make(DEPARTURE, config={"limits_files": limits_files})
+    env = gym.make(DEPARTURE, config={"acceleration_model": "eq3", "limits_files": limits_files})
     with pytest.raises(ConfigError):
         env.unwrapped.set_conditions(reward={"time": NAN})
     assert env.unwrapped.config["reward"]["time"] == -0.05
@@ -254,7 +258,7 @@ def test_invalid_set_conditions_leaves_the_departure_config_unchanged(limits_fil
 def test_a_step_at_the_resource_bounds_takes_under_a_second(limits_files, env_id, config):
     import time
 
-    env = gym.make(env_id, config={"limits_files": limits_files, **config})
+    env = gym.make(env_id, config={"acceleration_model": "eq3", "limits_files": limits_files, **config})
     env.reset(seed=0)
     worst = 0.0
     for _ in range(3):

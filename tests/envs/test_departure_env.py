@@ -119,17 +119,21 @@ def _full_throttle_speed(config, seconds):
     return info
 
 
-def test_realistic_truck_uphill_follows_its_a_max_curve_and_car_is_faster():
+@pytest.mark.parametrize("model", ["envelope", "gear_spline", "eq3"])
+def test_realistic_truck_uphill_follows_its_a_max_curve_and_car_is_faster(model):
     from envs.accel_limits import LimitsRegistry, grade_pct_to_slope_deg
+    from envs.categories import DEFAULT_SURFACE_MU
 
-    info = _full_throttle_speed({"ego_category": "V3", "ego_load_kg": 24000.0, "grade_pct": 4.0}, 3.0)
-    ev = LimitsRegistry().evaluator("V3", 24000.0)
+    info = _full_throttle_speed({"ego_category": "V3", "ego_load_kg": 24000.0, "grade_pct": 4.0,
+                                 "acceleration_model": model}, 3.0)
+    ev = LimitsRegistry(model=model).evaluator("V3", 24000.0, DEFAULT_SURFACE_MU)
     v, slope = 0.0, grade_pct_to_slope_deg(4.0)
     for _ in range(30):  # 3 s of 0.1 s explicit Euler frames on the straight approach (constant grade)
         v += ev(v, slope) * 0.1
     assert info["speed_mps"] == pytest.approx(v, rel=1e-9)
     assert info["accel_at_bound"] and info["command_acceleration_mps2"] == 5.0
-    car = _full_throttle_speed({"ego_category": "V1", "ego_load_kg": 0.0, "grade_pct": 0.0}, 3.0)
+    car = _full_throttle_speed({"ego_category": "V1", "ego_load_kg": 0.0, "grade_pct": 0.0,
+                                "acceleration_model": model}, 3.0)
     assert car["speed_mps"] > 2.0 * info["speed_mps"]
 
 

@@ -1,5 +1,5 @@
-"""``limits_files``: known keys only, each file of its own category, power basis, a_max finite and
-plausible by construction; every bad file is one line naming ``limits_files.<KEY>``."""
+"""``limits_files``: known keys only, each file of its own category, the basis of ``acceleration_model``,
+a_max finite and plausible by construction; every bad file is one line naming ``limits_files.<KEY>``."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from envs_synthetic_limits import synthetic_limits_dict
 
 import envs
 from dynamics.errors import ConfigError
-from dynamics.limits import PLAUSIBLE_A_MAX_MPS2, limits_from_dict
+from dynamics.limits import MODELS, PLAUSIBLE_A_MAX_MPS2, limits_from_dict
 from envs.accel_limits import (
     LIMITS_KEYS,
     MAX_COEFFICIENT_SUM_MPS2,
@@ -28,7 +28,7 @@ REPO = Path(__file__).resolve().parents[2]
 
 def _refused(env_id: str, limits_files: object, **config: object) -> ConfigError:
     with pytest.raises(ConfigError) as err:
-        gym.make(env_id, config={"limits_files": limits_files, **config})
+        gym.make(env_id, config={"acceleration_model": "eq3", "limits_files": limits_files, **config})
     assert "\n" not in str(err.value)
     return err.value
 
@@ -88,13 +88,32 @@ def _table_file(path: Path) -> str:
         "table": {**axes, "mass_kg": 1500.0}})
 
 
-@pytest.mark.parametrize("basis", ["gear_spline", "table"])
-def test_other_bases_are_refused_the_envs_evaluate_the_power_basis(basis, tmp_path):
-    path = (str(REPO / "dynamics" / "data" / "limits_v1_gear_spline.json") if basis == "gear_spline"
-            else _table_file(tmp_path / "table.json"))
+def _file_of_basis(basis: str, tmp_path: Path) -> str:
+    """A valid V1 file of ``basis``: the synthetic power fit, the packaged gear_spline, a small table."""
+    if basis == "power":
+        return _write(tmp_path / "power.json", synthetic_limits_dict("V1"))
+    if basis == "gear_spline":
+        return str(REPO / "dynamics" / "data" / "limits_v1_gear_spline.json")
+    return _table_file(tmp_path / "table.json")
+
+
+@pytest.mark.parametrize("model", sorted(MODELS))
+@pytest.mark.parametrize("basis", ["power", "gear_spline", "table"])
+def test_a_file_is_accepted_only_under_the_model_of_its_basis(model, basis, tmp_path):
+    path = _file_of_basis(basis, tmp_path)
     assert limits_from_dict(json.loads(Path(path).read_text())).meta["basis"] == basis  # a valid file
-    err = _refused("maxaccel/HighwayFast-v0", {"V1": path})
-    assert err.field == "limits_files.V1" and "power basis" in err.problem and basis in err.problem
+    config = {"acceleration_model": model, "limits_files": {"V1": path},
+              "traffic_mix": {"V1": {"share": 1.0}}, "ego": {"category": "V1"}}
+    if MODELS[model][0] == basis:
+        env = gym.make("maxaccel/HighwayFast-v0", config=config)
+        env.reset(seed=0)
+        assert env.unwrapped._mx.registry.limits("V1").meta["basis"] == basis
+        return
+    with pytest.raises(ConfigError) as err:
+        gym.make("maxaccel/HighwayFast-v0", config=config)
+    assert "\n" not in str(err.value)
+    assert err.value.field == "limits_files.V1" and f"basis '{basis}'" in err.value.problem
+    assert f"acceleration_model '{model}' needs basis '{MODELS[model][0]}'" in err.value.problem
 
 
 def test_implausible_a_max_is_refused(tmp_path):
@@ -109,7 +128,7 @@ def test_implausible_a_max_is_refused(tmp_path):
 def test_a_file_named_like_a_category_is_read_as_a_file(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     _write(tmp_path / "V2", synthetic_limits_dict("V1"))
-    lim = LimitsRegistry({"V1": "V2"}).limits("V1")
+    lim = LimitsRegistry({"V1": "V2"}, model="eq3").limits("V1")
     assert lim.category == "V1" and lim.meta["vehicle"] == "synthetic-v1"
 
 
@@ -121,7 +140,7 @@ def test_given_files_are_checked_when_the_env_is_made_even_in_stock_mode(tmp_pat
 
 
 def test_setter_with_a_bad_file_leaves_the_env_unchanged(limits_files):
-    env = gym.make("maxaccel/Intersection-v0", config={"limits_files": limits_files})
+    env = gym.make("maxaccel/Intersection-v0", config={"acceleration_model": "eq3", "limits_files": limits_files})
     with pytest.raises(ConfigError):
         env.unwrapped.set_limits(limits_files={"V1": limits_files["V2"]})
     assert env.unwrapped.config["limits_files"] == limits_files
@@ -133,10 +152,11 @@ def _synthetic(category: str = "V1"):
     return limits_from_dict(synthetic_limits_dict(category))
 
 
+@pytest.mark.parametrize("model", sorted(MODELS))
 @pytest.mark.parametrize("category", ["V1", "V2", "V3"])
-def test_synthetic_and_packaged_files_pass(category):
+def test_synthetic_and_packaged_files_pass(category, model):
     check_plausible(_synthetic(category), "f", "synthetic")
-    LimitsRegistry({}).limits(category)
+    assert LimitsRegistry({}, model=model).limits(category).meta.get("basis", "power") == MODELS[model][0]
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, 1e308])

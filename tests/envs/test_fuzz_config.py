@@ -29,6 +29,7 @@ from hypothesis import strategies as st
 
 import envs
 from dynamics.errors import ConfigError
+from dynamics.limits import MODELS, PACKAGED_FILES, packaged_name
 from envs.action_check import ActionError
 from envs.bounded_vehicle import BOUNDED_TRAFFIC
 from envs.departure.config import DEFAULT_CONFIG
@@ -36,6 +37,7 @@ from envs.highway import MaxAccelHighwayFastEnv
 from envs.highway_config import ACTION_TYPES, DESTINATIONS, KINEMATICS_FEATURES
 from envs.intersection import MaxAccelIntersectionEnv
 
+DATA = Path(__file__).resolve().parents[2] / "dynamics" / "data"
 #: a step of an accepted config must take less than this [s]
 STEP_TIME_LIMIT_S = 1.0
 
@@ -48,7 +50,7 @@ DEFAULTS: dict[str, dict[str, Any]] = {
 CHOICES = sorted({
     "V1", "V2", "V3", "V9", "stock", "realistic", "continuous", "discrete", "signal", "stop_sign", "nominal",
     "feasible", "straight", "left", "right", "random", "fixed", "uniform", "choice", "all", "sorted",
-    "shuffled", "Kinematics", "OccupancyGrid", "MultiAgentAction", "o0:ir0", "0:1", *DESTINATIONS,
+    "shuffled", "Kinematics", "OccupancyGrid", "MultiAgentAction", "o0:ir0", "0:1", *MODELS, *DESTINATIONS,
     *ACTION_TYPES, *KINEMATICS_FEATURES, *BOUNDED_TRAFFIC, *BOUNDED_TRAFFIC.values(),
     *MaxAccelIntersectionEnv.TRAFFIC_CLASSES.values(), "highway_env.vehicle.kinematics.Vehicle", "os.system",
 })
@@ -111,12 +113,13 @@ def configs(env_id: str, files: dict[str, Any]) -> st.SearchStrategy[dict[Any, A
 
 @pytest.fixture(scope="module")
 def files(limits_files: dict[str, str], tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    """Coefficient-file paths: the synthetic files, and broken ones."""
+    """Coefficient-file paths: the synthetic files (power basis), the packaged files of every model, and broken ones."""
     folder = tmp_path_factory.mktemp("fuzz_limits")
     broken = {"binary.json": b"\xff\xfe\x00garbage", "text.json": b"not json", "deep.json": b"[" * 200 + b"]" * 200,
               "nan.json": json.dumps({**json.loads(Path(limits_files["V1"]).read_text()),
                                       "coefficients": "NaN"}).encode()}
-    paths = list(limits_files.values()) + [str(folder / "missing.json"), str(folder), "\0", ""]
+    packaged = [str(DATA / PACKAGED_FILES[packaged_name(key, model)]) for key in ("V1", "V2", "V3") for model in MODELS]
+    paths = list(limits_files.values()) + packaged + [str(folder / "missing.json"), str(folder), "\0", ""]
     for name, data in broken.items():
         (folder / name).write_bytes(data)
         paths.append(str(folder / name))

@@ -22,7 +22,8 @@ def test_profile_interpolates_and_holds_at_the_ends():
 def test_plane_gives_opposite_signs_on_opposite_approaches(limits_files):
     env = gym.make(
         "maxaccel/Intersection-v0",
-        config={"limits_files": limits_files, "grade": {"grade_pct": 4.0, "uphill_heading_deg": -90.0}},
+        config={"acceleration_model": "eq3", "limits_files": limits_files,
+                "grade": {"grade_pct": 4.0, "uphill_heading_deg": -90.0}},
     )
     env.reset(seed=0)
     grade = env.unwrapped.road.network.maxaccel_grade
@@ -38,7 +39,7 @@ def test_vehicle_queries_grade_every_frame_along_a_profile(limits_files):
     env = gym.make(
         "maxaccel/HighwayFast-v0",
         config={
-            "limits_files": limits_files,
+            "acceleration_model": "eq3", "limits_files": limits_files,
             "vehicles_count": 0,
             "lanes_count": 1,
             "grade": {"profiles": {"0:1": [[0.0, 0.0], [400.0, 6.0]]}},
@@ -57,7 +58,7 @@ def test_vehicle_queries_grade_every_frame_along_a_profile(limits_files):
 
 def test_grade_is_drawn_per_episode_and_deterministic_under_seed(limits_files):
     config = {
-        "limits_files": limits_files,
+        "acceleration_model": "eq3", "limits_files": limits_files,
         "grade": {"distribution": "uniform", "low_pct": -4.0, "high_pct": 6.0},
     }
     env = gym.make("maxaccel/Intersection-v0", config=config)
@@ -80,7 +81,7 @@ def test_rendering_shows_the_grade(limits_files):
         env = gym.make(
             "maxaccel/Intersection-v0",
             render_mode="rgb_array",
-            config={"limits_files": limits_files, "grade": {"grade_pct": grade_pct}},
+            config={"acceleration_model": "eq3", "limits_files": limits_files, "grade": {"grade_pct": grade_pct}},
         )
         env.reset(seed=0)
         img = env.render()

@@ -1,4 +1,4 @@
-"""The fast scalar a_max evaluator equals dynamics.limits; lazy loading and its errors."""
+"""The fast scalar a_max evaluators (every limits model) equal dynamics.limits; lazy loading and its errors."""
 
 from __future__ import annotations
 
@@ -9,7 +9,16 @@ import pytest
 
 import dynamics.limits as dl
 from dynamics.errors import ConfigError
-from envs.accel_limits import LimitsRegistry, ScalarAmax, grade_pct_to_slope_deg, slope_deg_to_grade_pct
+from envs.accel_limits import (
+    DEFAULT_MODEL,
+    LimitsRegistry,
+    ScalarAmax,
+    ScalarSpline,
+    ScalarTable,
+    grade_pct_to_slope_deg,
+    scalar_evaluator,
+    slope_deg_to_grade_pct,
+)
 
 
 def test_grade_pct_to_slope_deg_is_atan():
@@ -43,13 +52,50 @@ def test_scalar_amax_handles_permuted_and_missing_axes(limits_files):
         assert ev(v, s) == pytest.approx(float(perm.a_max(v, s, 123.0)), abs=1e-12)
 
 
+@pytest.mark.parametrize("model, kind", [("gear_spline", ScalarSpline), ("envelope", ScalarTable)])
+@pytest.mark.parametrize("category", ["V1", "V2", "V3"])
+def test_packaged_model_evaluators_equal_the_library_including_clamping(model, kind, category):
+    lim = LimitsRegistry(model=model).limits(category)
+    rng = np.random.default_rng(2)
+    l_hi = lim.domain("load_kg")[1]
+    v_hi = lim.domain("v_mps")[1]
+    for load in (-10.0, 0.0, 0.37 * l_hi, l_hi, 1.2 * l_hi):
+        for mu in (0.05, 0.1, 0.2, 0.3, 0.55, 0.82, 1.0, 1.5):
+            ev = scalar_evaluator(lim, load, mu)
+            assert isinstance(ev, kind)
+            v = np.concatenate([rng.uniform(-2, 1.2 * v_hi, 60), [0.0, v_hi, lim.domain("v_mps")[0]]])
+            s = np.concatenate([rng.uniform(-9, 12, 60), [0.0, -6.0, 6.0]])
+            expected = lim.a_max(v, s, load, mu)
+            got = np.array([ev(float(a), float(b)) for a, b in zip(v, s, strict=True)])
+            np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9)
+
+
+def test_envelope_evaluator_respects_the_surface_and_eq3_does_not():
+    table = LimitsRegistry(model="envelope").evaluator("V1", 0.0, 0.3)
+    dry = LimitsRegistry(model="envelope").evaluator("V1", 0.0, 1.0)
+    assert table(2.0, 0.0) < 0.5 * dry(2.0, 0.0)  # traction-limited launch on snow
+    eq3 = LimitsRegistry(model="eq3")
+    assert eq3.evaluator("V1", 0.0, 0.3)(2.0, 0.0) == eq3.evaluator("V1", 0.0, 1.0)(2.0, 0.0)
+
+
+def test_default_model_is_the_envelope_and_unknown_models_are_refused():
+    assert DEFAULT_MODEL == "envelope" and LimitsRegistry().model == "envelope"
+    with pytest.raises(ConfigError, match="acceleration_model.*'eq4'"):
+        LimitsRegistry(model="eq4")
+
+
+def test_a_file_of_another_basis_than_the_model_is_refused(limits_files):
+    with pytest.raises(ConfigError, match="limits_files.V1: .* basis 'power', but acceleration_model 'envelope'"):
+        LimitsRegistry({"V1": limits_files["V1"]}, model="envelope")
+
+
 def test_registry_loads_given_files_at_once_packaged_ones_lazily_and_caches(limits_files):
-    reg = LimitsRegistry({"V3": limits_files["V3"]})
+    reg = LimitsRegistry({"V3": limits_files["V3"]}, model="eq3")
     assert list(reg._limits) == ["V3"]
     a = reg.limits("V3")
     assert reg.limits("V3") is a
     assert reg.evaluator("V3", 100.0) is reg.evaluator("V3", 100.0)
-    packaged = LimitsRegistry({})
+    packaged = LimitsRegistry({}, model="eq3")
     assert packaged._limits == {}
     packaged.limits("V2")
     assert list(packaged._limits) == ["V2"]
@@ -58,7 +104,7 @@ def test_registry_loads_given_files_at_once_packaged_ones_lazily_and_caches(limi
 def test_registry_missing_packaged_file_gives_config_error(monkeypatch):
     monkeypatch.setitem(dl.PACKAGED_FILES, "V1", "definitely_missing_limits_v1.json")
     with pytest.raises(ConfigError, match="limits_files"):
-        LimitsRegistry({}).limits("V1")
+        LimitsRegistry({}, model="eq3").limits("V1")
 
 
 def test_registry_rejects_missing_override_file(tmp_path):

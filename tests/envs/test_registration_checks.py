@@ -17,7 +17,7 @@ MODES = ["realistic", "stock"]
 def test_ids_registered_on_import_and_module_form_works(limits_files):
     for env_id in envs.ENV_IDS:
         assert env_id in registry
-        env = gym.make(f"envs:{env_id}", config={"limits_files": limits_files})
+        env = gym.make(f"envs:{env_id}", config={"acceleration_model": "eq3", "limits_files": limits_files})
         env.reset(seed=0)
         assert env.unwrapped.__doc__ and "Action space" in env.unwrapped.__doc__
         env.close()
@@ -26,7 +26,8 @@ def test_ids_registered_on_import_and_module_form_works(limits_files):
 @pytest.mark.parametrize("env_id", envs.ENV_IDS)
 @pytest.mark.parametrize("mode", MODES)
 def test_gymnasium_check_env(limits_files, env_id, mode):
-    env = gym.make(env_id, config={"limits_files": limits_files, "acceleration_limits": mode})
+    env = gym.make(env_id, config={"acceleration_model": "eq3", "limits_files": limits_files,
+                                   "acceleration_limits": mode})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         gym_check_env(env.unwrapped, skip_render_check=True)
@@ -37,7 +38,8 @@ def test_gymnasium_check_env(limits_files, env_id, mode):
 def test_sb3_check_env(limits_files, env_id, mode):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-    env = gym.make(env_id, config={"limits_files": limits_files, "acceleration_limits": mode})
+    env = gym.make(env_id, config={"acceleration_model": "eq3", "limits_files": limits_files,
+                                   "acceleration_limits": mode})
     sb3_check_env(env, warn=False)
 
 
@@ -45,7 +47,8 @@ def test_setter_through_vec_env_env_method(limits_files):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     vec = DummyVecEnv(
-        [lambda: gym.make("envs:maxaccel/Intersection-v0", config={"limits_files": limits_files})] * 2
+        [lambda: gym.make("envs:maxaccel/Intersection-v0",
+                          config={"acceleration_model": "eq3", "limits_files": limits_files})] * 2
     )
     vec.reset()
     assert vec.get_attr("acceleration_limits") == ["realistic", "realistic"]
@@ -71,7 +74,7 @@ def test_subproc_vec_env_spawn_finds_ids_by_module_form(limits_files):
         n_envs=2,
         vec_env_cls=SubprocVecEnv,
         vec_env_kwargs={"start_method": "spawn"},
-        env_kwargs={"config": {"limits_files": limits_files}},
+        env_kwargs={"config": {"acceleration_model": "eq3", "limits_files": limits_files}},
     )
     vec.reset()
     vec.step([1, 1])

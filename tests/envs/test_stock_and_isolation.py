@@ -65,7 +65,8 @@ def test_stock_mode_matches_plain_highway_env_step_for_step(limits_files, plain_
 
 def test_realistic_mode_differs_from_stock(limits_files):
     plain = _rollout("intersection-v2", {}, seed=7, steps=6)
-    ours = _rollout("maxaccel/Intersection-v0", {"limits_files": limits_files}, seed=7, steps=6)
+    ours = _rollout("maxaccel/Intersection-v0", {"acceleration_model": "eq3", "limits_files": limits_files},
+                    seed=7, steps=6)
     assert not all(np.array_equal(a[0] if isinstance(a, tuple) else a, b[0] if isinstance(b, tuple) else b)
                    for a, b in zip(plain, ours, strict=False))
 
@@ -81,7 +82,7 @@ def test_highway_env_classes_and_behaviour_untouched_by_realistic_envs(limits_fi
     before_plain = _rollout("intersection-v2", {}, seed=11, steps=8)
     state = _class_state()
     for env_id in envs.ENV_IDS:
-        _rollout(env_id, {"limits_files": limits_files}, seed=11, steps=8)
+        _rollout(env_id, {"acceleration_model": "eq3", "limits_files": limits_files}, seed=11, steps=8)
     # our envs wrote nothing onto highway-env's classes (IntersectionEnv's own mutation lands on ours)
     assert _class_state() == state
     after_plain = _rollout("intersection-v2", {}, seed=11, steps=8)
@@ -92,6 +93,7 @@ def test_intersection_class_mutation_lands_on_our_own_traffic_class(limits_files
     from envs.bounded_vehicle import BoundedIDMVehicle
     from envs.intersection import IntersectionIDMVehicle
 
-    gym.make("maxaccel/Intersection-v0", config={"limits_files": limits_files}).reset(seed=0)
+    config = {"acceleration_model": "eq3", "limits_files": limits_files}
+    gym.make("maxaccel/Intersection-v0", config=config).reset(seed=0)
     assert "COMFORT_ACC_MAX" in vars(IntersectionIDMVehicle)
     assert "COMFORT_ACC_MAX" not in vars(BoundedIDMVehicle)

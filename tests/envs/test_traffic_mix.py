@@ -29,7 +29,7 @@ def test_traffic_gets_category_size_idm_and_load(limits_files):
     env = gym.make(
         "maxaccel/HighwayFast-v0",
         config={
-            "limits_files": limits_files,
+            "acceleration_model": "eq3", "limits_files": limits_files,
             "traffic_mix": {"V1": {"share": 1.0}, "V3": {"share": 1.0, "load_kg": [5000, 6000]}},
         },
     )
@@ -50,7 +50,7 @@ def test_linear_traffic_is_mapped_to_bounded_class(limits_files):
     env = gym.make(
         "maxaccel/HighwayFast-v0",
         config={
-            "limits_files": limits_files,
+            "acceleration_model": "eq3", "limits_files": limits_files,
             "other_vehicles_type": "highway_env.vehicle.behavior.LinearVehicle",
         },
     )
