@@ -161,14 +161,21 @@ class FittedUse:
     grade_range_pct: tuple[float, float]  #: (min, max) grade [%] the category can meet
 
 
-def check_fitted_domains(registry: LimitsRegistry, uses: Iterable[FittedUse], grade_field: str) -> None:
-    """ConfigError unless every use's loads [kg] and grades [%] lie in its coefficient file's domain.
+def check_fitted_domains(registry: LimitsRegistry, uses: Iterable[FittedUse], grade_field: str,
+                         surface_mu: float | None = None) -> None:
+    """ConfigError unless every use's loads [kg] and grades [%] lie in its coefficient file's domain,
+    and ``surface_mu`` [-] in the friction range of a table file (the envelope: its surface presets).
 
     Loads only the coefficient files of the categories in ``uses``; checks them in order, the load
     of each before its grade. ``grade_field``: the config field named by a grade error."""
     for use in uses:
         lim = registry.limits(use.category.limits_key)
         name, load = use.category.name, use.load
+        if surface_mu is not None and lim.table is not None:
+            mu_lo, mu_hi = lim.table.surface_mu[0], lim.table.surface_mu[-1]
+            if not mu_lo - 1e-12 <= surface_mu <= mu_hi + 1e-12:
+                raise ConfigError("surface_mu", f"{surface_mu:g} is outside the friction range [{mu_lo:g}, {mu_hi:g}] "
+                                                f"of the {name} table (acceleration_model {registry.model!r})")
         l_lo, l_hi = lim.domain("load_kg")
         if load.low_kg < l_lo or load.high_kg > l_hi:
             raise ConfigError(use.load_field, f"{name} load [{load.low_kg:g}, {load.high_kg:g}] kg is outside the "

@@ -61,8 +61,8 @@ class MaxAccelIntersectionEnv(MaxAccelEnvMixin, ConnectedLaneIntersectionEnv):
     "stock"), ``acceleration_model``, ``limits_files``, ``ego``, ``traffic_mix``, ``grade``, ``surface_mu``; see
     :mod:`envs.limits_env` and docs/envs.md. Change them between episodes with ``set_limits``.
 
-    ``acceleration_model`` (realistic mode): the a_max model, ``"envelope"`` (default: the best end-to-end
-    audit figures), ``"gear_spline"`` or ``"eq3"`` (the paper's); described in :mod:`envs.accel_limits`.
+    ``acceleration_model`` (realistic mode): ``"envelope"`` (default; the best audit figures, docs/validation.md),
+    ``"gear_spline"`` or ``"eq3"`` (to reproduce the paper); the models: :mod:`envs.accel_limits`.
 
     **Info**: highway-env's keys plus ``acceleration_limits``, ``raw_command_mps2``,
     ``applied_acceleration_mps2``, ``a_max_mps2``, ``grade_pct``, ``ego_category``, ``ego_load_kg``.

@@ -71,7 +71,7 @@ class _Parsed:
         grades = self.grade.extent_pct()
         uses = [FittedUse("load_kg", cat, load, grades) for choice in (self.ego, self.mix)
                 for cat, load in choice.drawable()]
-        check_fitted_domains(self.registry, uses, "grade")
+        check_fitted_domains(self.registry, uses, "grade", self.surface_mu)
 
 
 class MaxAccelEnvMixin:

@@ -170,7 +170,7 @@ class DepartureSettings:
             signal_wait_s=wait, sim_hz=sim_hz, policy_hz=policy_hz, surface_mu=mu,
         )
         if mode == "realistic":
-            check_fitted_domains(registry, out.fitted_uses(), "grade_pct")
+            check_fitted_domains(registry, out.fitted_uses(), "grade_pct", mu)
         return out
 
     def fitted_uses(self) -> list[FittedUse]:

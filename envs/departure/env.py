@@ -79,8 +79,8 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     ego +-5 m/s², traffic IDM clipped at +-6 m/s², grade without effect. Both: sizes and IDM
     parameters per category, and nobody rolls backwards.
 
-    ``acceleration_model`` (realistic mode): the a_max model, ``"envelope"`` (default: the best end-to-end
-    audit figures), ``"gear_spline"`` or ``"eq3"`` (the paper's); described in :mod:`envs.accel_limits`.
+    ``acceleration_model`` (realistic mode): ``"envelope"`` (default; the best audit figures, docs/validation.md),
+    ``"gear_spline"`` or ``"eq3"`` (to reproduce the paper); the models: :mod:`envs.accel_limits`.
 
     **Observation space**: ``Box(-5, 5, (n,), float32)``, see :mod:`envs.departure.observation`: the
     switchable ego features (``observation_features``: speed, applied_acceleration, last_command,

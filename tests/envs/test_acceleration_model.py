@@ -66,7 +66,7 @@ def test_the_default_is_the_registry_default():
 @pytest.mark.parametrize("env_id", envs.ENV_IDS)
 def test_every_env_documents_the_key_in_its_spec_sheet(env_id):
     doc = gym.make(env_id, config={"acceleration_limits": "stock"}).unwrapped.__doc__
-    for text in ("``acceleration_model``", '``"envelope"`` (default)', "docs/validation.md", '``"eq3"``',
+    for text in ("``acceleration_model``", '``"envelope"`` (default', "docs/validation.md", '``"eq3"``',
                  "reproduce the paper", '``"gear_spline"``'):
         assert text in doc, text
 
@@ -169,3 +169,10 @@ def test_under_envelope_a_slippery_surface_lowers_the_launch_bound(env_id):
 def test_the_dry_road_fits_ignore_the_surface(env_id, model):
     """eq3 (the paper's) and gear_spline are fits of dry-road runs: the upper bound does not see mu."""
     assert _launch_bound(env_id, model, 0.3) == _launch_bound(env_id, model, 1.0)
+
+
+@pytest.mark.parametrize("env_id", envs.ENV_IDS)
+def test_a_friction_outside_the_envelope_tables_presets_is_refused_not_clamped(env_id):
+    with pytest.raises(ConfigError, match=r"surface_mu: 0.05 is outside the friction range \[0.1, 1\]"):
+        gym.make(env_id, config={"acceleration_model": "envelope", "surface_mu": 0.05}).reset(seed=0)
+    gym.make(env_id, config={"acceleration_model": "eq3", "surface_mu": 0.05}).reset(seed=0)  # no μ axis
