@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
-from collections.abc import Hashable
+from collections.abc import Callable, Hashable
 from pathlib import Path
 from typing import Any
 
@@ -163,3 +163,29 @@ def check_output_path(path: str | os.PathLike[str], field: str) -> Path:
     except OSError as err:
         raise ConfigError(field, f"cannot write {str(p)!r}: {err.strerror or err}") from None
     return p
+
+
+def replace_atomically(out: str | os.PathLike[str], write: Callable[[Path], None],
+                       check: Callable[[Path], None] | None = None) -> int:
+    """Write a file through ``write(tmp)`` to a temporary file beside ``out`` (same suffix, so writers
+    that pick the format from it work), run ``check(tmp)``, then move it onto ``out`` (``os.replace``);
+    returns the file's size [bytes]. On any failure, an interrupt included, the temporary file is
+    removed and ``out`` is left as it was. The file gets the mode of one created the ordinary way."""
+    target = Path(out)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=f".tmp{target.suffix}")
+    tmp = Path(tmp_name)
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(fd, 0o666 & ~umask)  # mkstemp's own mode is 0600
+        os.close(fd)
+        write(tmp)
+        if check is not None:
+            check(tmp)
+        size = tmp.stat().st_size
+        os.replace(tmp, target)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return size

@@ -199,6 +199,8 @@ class TablePlanes:
         n = len(grid)
         if n == 1:
             return 0, 0, 0.0
+        if x != x:  # NaN in, NaN out (as the library)
+            return 0, 1, math.nan
         x = _clamp(x, grid[0], grid[-1])
         if step > 0.0:
             i = min(int((x - grid[0]) / step), n - 2)

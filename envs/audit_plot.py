@@ -137,7 +137,6 @@ def plot_audit(points: Mapping[str, Mapping[str, Sequence[AuditPoint]]],
         plot_launch(axes[-1, col], curves[cat], models, f"(c) {cat}: the launch from standstill")
     fig.suptitle("audit-limits: the env's bound against the simulator", fontsize=10)
     try:
-        out.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(out, dpi=dpi, format="png", metadata={"Software": "maxaccel audit-limits (matplotlib)"})
     finally:
         plt.close(fig)

@@ -11,8 +11,9 @@ family in :meth:`envs.bounded_vehicle.BoundedVehicleMixin.clip_actions`, the dep
   peak friction coefficient: the tyres cannot transmit more than mu N, N = m g cos(alpha);
 * **no rolling back:** a frame never ends below zero speed; a vehicle that would stops exactly at
   0 (a = -v / dt). A vehicle at standstill whose command is <= 0, or that cannot climb
-  (a_max < 0), holds on its brakes. Holding needs mu >= tan(alpha), true for every fitted grade
-  (|alpha| <= 10 deg -> tan <= 0.18).
+  (a_max < 0), holds on its brakes. Physically holding needs mu >= tan(alpha): on ice (mu 0.1)
+  above 5.7 deg, or below mu 0.18 on a 10 deg grade, the braking bound turns positive and a real
+  vehicle would slide back; the envs still hold it (they model no sliding), a known limitation.
 
 The grade [%] a vehicle sees changes rarely (constant on most lanes), so :class:`SlopeCache`
 converts it to the slope angle and its sine and cosine only when it changes.

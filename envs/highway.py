@@ -44,8 +44,9 @@ class MaxAccelHighwayFastEnv(MaxAccelEnvMixin, HighwayEnvFast):
     ``acceleration_model`` (realistic mode): ``"envelope"`` (default; the best audit figures, docs/validation.md),
     ``"gear_spline"`` or ``"eq3"`` (to reproduce the paper); the models: :mod:`envs.accel_limits`.
 
-    **Info**: highway-env's keys plus ``acceleration_limits``, ``raw_command_mps2``,
-    ``applied_acceleration_mps2``, ``a_max_mps2``, ``grade_pct``, ``ego_category``, ``ego_load_kg``.
+    **Info**: highway-env's keys plus ``acceleration_limits``, ``acceleration_model``, ``surface_mu``,
+    ``raw_command_mps2``, ``applied_acceleration_mps2``, ``a_max_mps2``, ``grade_pct``, ``ego_category``,
+    ``ego_load_kg``.
 
     **Version history**: v0 (maxaccel 0.1.0) first release, based on highway-env 1.12.1.
     """

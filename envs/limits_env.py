@@ -228,6 +228,8 @@ class MaxAccelEnvMixin:
         info: dict[str, Any] = super()._info(obs, action)  # type: ignore[misc]
         ego = self.controlled_vehicles[0] if self.controlled_vehicles else None
         info["acceleration_limits"] = self._mx.mode
+        info["acceleration_model"] = self._mx.model
+        info["surface_mu"] = float(self._mx.surface_mu)
         if isinstance(ego, BoundedVehicleMixin):
             info["raw_command_mps2"] = float(ego.raw_command_mps2)
             info["applied_acceleration_mps2"] = float(ego.applied_acceleration_mps2)

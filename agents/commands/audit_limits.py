@@ -137,16 +137,16 @@ def format_load_bands(report: dict[str, Any]) -> str:
 def _write(path: Path, field: str, write: Any) -> None:
     """Run ``write(path)``; an OSError becomes a one-line ConfigError naming ``field``."""
     from dynamics.errors import ConfigError
+    from dynamics.files import replace_atomically
 
     try:
-        write(path)
+        replace_atomically(path, write)
     except OSError as err:
         raise ConfigError(field, f"cannot write {str(path)!r}: {err.strerror or err}") from None
 
 
 def _write_json(text: str) -> Any:
     def write(path: Path) -> None:
-        path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(text, encoding="utf-8")
     return write
 

@@ -30,7 +30,6 @@ import hashlib
 import json
 import os
 import re
-import tempfile
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -206,30 +205,23 @@ def write_atomically(doc: dict[str, Any], out: Path) -> int:
     """Write ``doc`` as compact JSON to ``out`` via a temporary file in the same folder that must
     load with :func:`dynamics.limits.load_limits` first; returns the file's size [bytes]. On any
     failure the temporary file is removed and ``out`` is untouched."""
+    from dynamics.files import replace_atomically
     from dynamics.limits import load_limits
 
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-    tmp = Path(tmp_name)
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(fd, 0o666 & ~umask)  # the mode of a file created the ordinary way (mkstemp's is 0600)
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+    def write(tmp: Path) -> None:
+        with tmp.open("w", encoding="utf-8") as fh:
             fh.write(json.dumps(doc, separators=(",", ":")) + "\n")
             fh.flush()
             os.fsync(fh.fileno())
-        try:  # the complete file must load, validated in full, before it replaces anything
+
+    def check(tmp: Path) -> None:  # the complete file must load, validated in full, before it replaces anything
+        try:
             load_limits(tmp)
         except ConfigError as err:
             raise ConfigError("--out", f"the built table does not load, {str(out)!r} left as it was: "
                                        f"{err.problem}") from None
-        size = tmp.stat().st_size
-        os.replace(tmp, out)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return size
+
+    return replace_atomically(out, write, check)
 
 
 def run(args: argparse.Namespace) -> int:

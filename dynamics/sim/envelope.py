@@ -4,9 +4,12 @@ This is the one rule for "what the vehicle can do at speed v" under the conditio
 builds the tabulated limits model (:mod:`dynamics.fit.envelope_table`) and it is the truth of the
 end-to-end audit of the environments' limits (:mod:`envs.audit`).
 
-* Steps during a gear shift and the ``settle_s`` after it, and the clutch (or converter)
-  engagement in the first ``engage_s`` of the launch, are transients of the shift or launch
-  control, not capability; they are skipped, as the database's sampling rule skips shifts.
+* Steps during a gear shift and the ``settle_s`` after it, the clutch (or converter) engagement in
+  the first ``engage_s`` of the launch, and the ``settle_s`` after the launch clutch locks, are
+  transients of the shift or launch control, not capability; they are skipped, as the database's
+  sampling rule skips shifts. The lock is the last step before the engine speed leaves the launch
+  speed, at which the model holds the engine while the clutch slips (V3 empty on the flat: the lock
+  at 0.56 s gave a one-off 4.6 m/s² pitch overshoot, the driven tandem at 86 kN against 53 kN static).
 * At a speed v the envelope is ``a`` at the first upward crossing of v by two consecutive valid
   steps, linearly interpolated. Below the speed of the first valid step it is ``a`` of that step:
   the launch, sampled from v = 0, not clamped. A speed crossed only during a shift or its settling
@@ -27,6 +30,7 @@ its top speed, on rolling back, or after ``T_MAX_S``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -60,12 +64,24 @@ class Envelope:
     unknown: NDArray[np.bool_]
 
 
+def launch_lock_s(series: Mapping[str, Any]) -> float:
+    """Time [s] of the launch clutch's lock: the last step before the engine speed first leaves the
+    first step's (the launch speed); inf if the series has no engine speed or never leaves it."""
+    if "engine_rpm" not in series:
+        return math.inf
+    rpm = np.asarray(series["engine_rpm"], dtype=np.float64)
+    moved = np.flatnonzero(np.abs(rpm - rpm[0]) > 1e-9 * max(abs(rpm[0]), 1.0))
+    return float(np.asarray(series["t_s"], dtype=np.float64)[max(moved[0] - 1, 0)]) if moved.size else math.inf
+
+
 def _valid_steps(series: Mapping[str, Any], settle_s: float, engage_s: float) -> NDArray[np.bool_]:
-    """Steps outside shifts, their settling time (the sampling rule's :func:`settle_mask`) and the
-    launch engagement."""
+    """Steps outside shifts, their settling time (the sampling rule's :func:`settle_mask`), the
+    launch engagement and the settling after the launch clutch locks."""
     t = np.asarray(series["t_s"], dtype=np.float64)
     shift = np.asarray(series["shift_in_progress"], dtype=bool)
-    return ~shift & ~settle_mask(t, shift, settle_s) & (t >= engage_s)
+    lock = launch_lock_s(series)
+    after_lock = (t >= lock) & (t < lock + settle_s)
+    return ~shift & ~settle_mask(t, shift, settle_s) & (t >= engage_s) & ~after_lock
 
 
 def _crawled(series: Mapping[str, Any], valid: NDArray[np.bool_]) -> bool:

@@ -113,7 +113,8 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     **Info** (every step): ``accel_at_bound`` (last frame: the applied ego acceleration equals the
     upper or lower bound while the command asked for more), ``applied_acceleration_mps2``,
     ``command_acceleration_mps2``, ``a_max_mps2``, ``a_min_mps2``, ``speed_mps``, ``grade_pct``,
-    ``ego_category``, ``ego_load_kg``, ``manoeuvre``, ``acceleration_limits``, ``signal_green``,
+    ``ego_category``, ``ego_load_kg``, ``manoeuvre``, ``acceleration_limits``, ``acceleration_model``,
+    ``surface_mu``, ``signal_green``,
     ``lag_s`` (per lane (E, W): time until the next priority vehicle reaches the ego's conflict
     area at its speed; inf if none or no conflict), ``conflict_occupied`` (per lane),
     ``ego_clear_time_s`` (per lane: time the ego needs from rest at the stop line at full throttle
@@ -414,6 +415,8 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
             "ego_load_kg": float(ego.load_kg),
             "manoeuvre": ego.route.manoeuvre,
             "acceleration_limits": self._active.mode,
+            "acceleration_model": self._active.model,
+            "surface_mu": float(self._active.surface_mu),
             "signal_green": bool(self._minor_green()),
             "lag_s": lags,
             "conflict_occupied": occupied,

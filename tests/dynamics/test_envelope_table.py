@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ import dynamics
 from dynamics.errors import ConfigError
 from dynamics.fit.envelope_table import SHIFT_GUARD_MPS, _guard_shifts, _past_top, build_table
 from dynamics.limits import FileProvenance, TableBasis, limits_from_dict
-from dynamics.sim.envelope import CRAWL_ACCEL_MPS2, ENGAGE_S, SETTLE_S, envelope, envelope_run
+from dynamics.sim.envelope import CRAWL_ACCEL_MPS2, ENGAGE_S, SETTLE_S, envelope, envelope_run, launch_lock_s
 
 
 def _series(t, v, a, shift=None):
@@ -140,3 +141,17 @@ def test_a_built_table_reproduces_its_runs_at_the_nodes():
     assert keep.sum() > 30
     np.testing.assert_allclose(lim.a_max(v[keep], 6.0, 440.0, 0.3), np.round(env.a_mps2[keep], 5), atol=1e-9)
     assert lim.a_max(3.0, 0.0, 0.0, 1.0) > lim.a_max(3.0, 0.0, 0.0, 0.3) > 0  # friction limits the launch
+
+
+def test_the_settling_after_the_launch_clutch_locks_is_skipped():
+    t = np.arange(0.0, 4.0, 0.02)
+    lock = 1.0
+    rpm = np.where(t < lock, 3000.0, 3000.0 + 500.0 * (t - lock))  # held at the launch speed, then free
+    a = np.where((t >= lock) & (t < lock + 0.2), 6.0, 3.0)  # a one-off overshoot right after the lock
+    v = np.concatenate([[0.0], np.cumsum(a[:-1] * 0.02)])
+    series = {**_series(t, v, a), "engine_rpm": rpm}
+    assert launch_lock_s(series) == pytest.approx(lock)
+    during = v[(t >= lock) & (t < lock + 0.2)]
+    env = envelope(series, [0.5 * (during[0] + during[-1]), v[10]], "top_speed")
+    assert env.a_mps2[0] == pytest.approx(3.0) and env.a_mps2[1] == pytest.approx(3.0)
+    assert launch_lock_s(_series(t, v, a)) == math.inf  # no engine speed in the series: nothing skipped

@@ -86,3 +86,22 @@ def test_a_yaml_alias_bomb_is_refused_at_once() -> None:
     with pytest.raises(ConfigError, match="aliases"):
         parse_yaml("\n".join(lines), "vehicle")
     assert time.perf_counter() - start < 1.0
+
+
+def test_replace_atomically_keeps_the_old_file_on_failure_and_the_suffix_for_writers(tmp_path):
+    from dynamics.files import replace_atomically
+
+    out = tmp_path / "report.png"
+    out.write_text("old")
+    seen = []
+
+    def failing(tmp):
+        seen.append(tmp.suffix)
+        tmp.write_text("half")
+        raise OSError("disk full")
+
+    with pytest.raises(OSError):
+        replace_atomically(out, failing)
+    assert out.read_text() == "old" and sorted(p.name for p in tmp_path.iterdir()) == ["report.png"]
+    assert seen == [".png"]
+    assert replace_atomically(out, lambda tmp: tmp.write_text("new")) == 3 and out.read_text() == "new"

@@ -176,3 +176,11 @@ def test_a_friction_outside_the_envelope_tables_presets_is_refused_not_clamped(e
     with pytest.raises(ConfigError, match=r"surface_mu: 0.05 is outside the friction range \[0.1, 1\]"):
         gym.make(env_id, config={"acceleration_model": "envelope", "surface_mu": 0.05}).reset(seed=0)
     gym.make(env_id, config={"acceleration_model": "eq3", "surface_mu": 0.05}).reset(seed=0)  # no μ axis
+
+
+@pytest.mark.parametrize("env_id", envs.ENV_IDS)
+def test_info_names_the_model_and_the_friction_that_bound_the_step(env_id):
+    env = gym.make(env_id, config={"acceleration_model": "gear_spline", "surface_mu": 0.6})
+    env.reset(seed=0)
+    info = env.step(env.action_space.sample())[-1]
+    assert info["acceleration_model"] == "gear_spline" and info["surface_mu"] == 0.6

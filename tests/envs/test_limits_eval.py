@@ -110,3 +110,11 @@ def test_registry_missing_packaged_file_gives_config_error(monkeypatch):
 def test_registry_rejects_missing_override_file(tmp_path):
     with pytest.raises(ConfigError, match="no such coefficient file"):
         LimitsRegistry({"V1": str(tmp_path / "nope.json")})
+
+
+@pytest.mark.parametrize("model", ["eq3", "gear_spline", "envelope"])
+def test_a_nan_input_gives_nan_as_in_the_library(model):
+    lim = LimitsRegistry(model=model).limits("V1")
+    ev = scalar_evaluator(lim, 100.0, 0.8)
+    for v, s in ((math.nan, 0.0), (5.0, math.nan)):
+        assert math.isnan(ev(v, s)) and math.isnan(float(lim.a_max(v, s, 100.0, 0.8)))
