@@ -9,34 +9,66 @@ name. Episode ``i`` of evaluation seed ``s`` is reset with seed ``s + i``, so th
 the same episodes for every actor.
 
 Metrics of :func:`summarize`, read from ``info`` at each episode's last step (and ``accel_at_bound``
-at every step). This table is the only definition; every command and report uses these names.
+at every step). This table is the only definition; every command and report uses these names. The
+summary reports **safety** and **efficiency** apart (:func:`format_table` prints them in two blocks,
+efficiency first with ``safe_success_rate`` at its head):
+a policy that arrives quickly by forcing priority traffic to brake scores well on efficiency's
+``success_rate`` but not on safety, nor on ``safe_success_rate``. Thresholds: 3.4 m/s² (AASHTO's
+comfortable deceleration) and 6 m/s² (emergency braking), :mod:`envs.departure.metrics`.
 
-========================== ====== ==================================================================
-key                        unit   definition
-========================== ====== ==================================================================
-``episodes``               \\-     number of episodes
-``success_rate``           [0, 1] share of episodes with ``is_success`` (arrived at the configured exit)
-``success_ci95``           [0, 1] 95 % Wilson score interval of ``success_rate``, ``[low, high]``
-``collision_rate``         [0, 1] share of episodes with ``crashed`` (ego crash)
-``collision_ci95``         [0, 1] 95 % Wilson score interval of ``collision_rate``
-``red_violation_rate``     [0, 1] share of episodes with ``red_light_violation``
-``timeout_rate``           [0, 1] share of episodes that ended truncated (time limit reached)
-``time_to_clear_s``        s      mean over the *successful* episodes of the time from the start
-                                  until the ego's rear passes the end of the junction area (the env's
-                                  ``clear_or_elapsed_s`` where ``cleared``; a successful episode has
-                                  always cleared, so no value is censored)
-``max_decel_imposed_mps2`` m/s²   mean over episodes of ``max_decel_imposed_mps2`` (largest
-                                  deceleration of a priority vehicle attributable to the ego, 0 if none)
-``jerk_rms``               m/s³   mean over episodes of the ego's RMS jerk ``jerk_rms``
-``pct_steps_at_bound``     %      100 × policy steps with ``accel_at_bound`` / all policy steps,
-                                  pooled over the episodes
-``mean_return``            \\-     mean over episodes of the undiscounted sum of rewards
-========================== ====== ==================================================================
+============================== ====== ==============================================================
+key                            unit   definition
+============================== ====== ==============================================================
+``episodes``                   \\-     number of episodes
+**safety**
+``collision_rate``             [0, 1] share of episodes with ``crashed`` (ego crash)
+``collision_ci95``             [0, 1] 95 % Wilson score interval of ``collision_rate``, ``[low, high]``
+``red_violation_rate``         [0, 1] share of episodes with ``red_light_violation``
+``hard_braking_rate``          [0, 1] share of episodes whose ``max_decel_imposed_mps2`` > 3.4 m/s²
+                                      (some priority vehicle braked harder than that for the ego)
+``hard_braking_ci95``          [0, 1] its 95 % Wilson score interval
+``severe_braking_rate``        [0, 1] share of episodes whose ``max_decel_imposed_mps2`` >= 6 m/s²
+``severe_braking_ci95``        [0, 1] its 95 % Wilson score interval
+``short_lag_rate``             [0, 1] share of the episodes in which the ego ``committed`` that have
+                                      ``short_lag_accepted`` (a lag shorter than its own full-throttle
+                                      clearing time ``ego_clear_time_s``)
+``short_lag_ci95``             [0, 1] its 95 % Wilson score interval
+``committed_episodes``         \\-     episodes in which the ego committed (the denominator above)
+``pet_p5_s``                   s      5th percentile of ``pet_s`` (post-encroachment time) over the
+                                      episodes where it is finite (numpy's linear interpolation)
+``pet_p5_ci95``                s      distribution-free 95 % CI of ``pet_p5_s`` from order statistics
+                                      (:func:`agents.stats.quantile_interval`)
+``pet_episodes``               \\-     episodes with a finite ``pet_s`` (the sample of ``pet_p5_s``)
+``max_decel_imposed_mps2``     m/s²   mean over episodes of ``max_decel_imposed_mps2`` (largest
+                                      deceleration of a priority vehicle attributable to the ego, 0 if none)
+**efficiency**
+``safe_success_rate``          [0, 1] share of episodes with ``safe_success``: arrived without a crash,
+                                      a red-light violation or an imposed deceleration above 3.4 m/s²
+``safe_success_ci95``          [0, 1] its 95 % Wilson score interval
+``success_rate``               [0, 1] share of episodes with ``is_success`` (arrived at the configured exit)
+``success_ci95``               [0, 1] 95 % Wilson score interval of ``success_rate``
+``timeout_rate``               [0, 1] share of episodes that ended truncated (time limit reached)
+``time_to_clear_s``            s      mean over the *successful* episodes of the time from the start
+                                      until the ego's rear passes the end of the junction area (the env's
+                                      ``clear_or_elapsed_s`` where ``cleared``; a successful episode has
+                                      always cleared, so no value is censored)
+**comfort and learning**
+``jerk_rms``                   m/s³   mean over episodes of the ego's RMS jerk ``jerk_rms``
+``pct_steps_at_bound``         %      100 × policy steps with ``accel_at_bound`` / all policy steps,
+                                      pooled over the episodes
+``mean_return``                \\-     mean over episodes of the undiscounted sum of rewards
+============================== ====== ==============================================================
 
-**Missing values** are NaN: a metric the env does not report (e.g. ``jerk_rms`` of a highway env),
-a mean with no episode to average (``time_to_clear_s`` without a success), and per episode
+Per episode (:class:`EpisodeResult`, ``--per-episode``) the same info values: also
+``hard_braking_events`` / ``severe_braking_events`` (runs of frames above the thresholds), ``pet_s``
+and ``short_lag_accepted``.
+
+**Missing values** are NaN: a metric the env does not report (e.g. ``jerk_rms``, ``pet_s`` or
+``safe_success`` of a highway env; a rate is then NaN too), a mean or quantile with no episode to
+average (``time_to_clear_s`` without a success, ``pet_p5_s`` without a finite PET), and per episode
 ``time_to_clear_s`` of an ego that never cleared (the env's censored ``clear_or_elapsed_s`` holds the
-elapsed time there, flagged by ``cleared``). :func:`to_json` writes NaN as ``null``.
+elapsed time there, flagged by ``cleared``) and ``pet_s`` where the env reports inf (no priority
+vehicle before or after the ego). :func:`to_json` writes NaN as ``null``.
 """
 
 from __future__ import annotations
@@ -55,7 +87,8 @@ Actor = Callable[[Any, Mapping[str, Any]], Any]
 
 @dataclass(frozen=True)
 class EpisodeResult:
-    """One evaluation episode, from ``info`` at its last step (see the module docstring; NaN: not reported)."""
+    """One evaluation episode, from ``info`` at its last step (see the module docstring; NaN / None: not
+    reported)."""
 
     seed: int  #: the episode's reset seed
     success: bool  #: ``is_success``
@@ -68,12 +101,24 @@ class EpisodeResult:
     steps: int  #: policy steps
     steps_at_bound: int  #: policy steps with ``accel_at_bound``
     episode_return: float  #: undiscounted sum of rewards
+    safe_success: bool | None  #: ``safe_success``
+    hard_braking_events: float  #: ``hard_braking_events`` (runs of frames with an imposed decel. > 3.4 m/s²)
+    severe_braking_events: float  #: ``severe_braking_events`` (>= 6 m/s²)
+    pet_s: float  #: [s] ``pet_s``; NaN where the env reports inf (no priority vehicle before or after the ego)
+    committed: bool | None  #: ``committed``
+    short_lag_accepted: bool | None  #: ``short_lag_accepted``
 
 
 def _float(info: Mapping[str, Any], key: str) -> float:
-    """``info[key]`` as a float; ``math.nan`` when the env does not report it."""
+    """``info[key]`` as a float; ``math.nan`` when the env does not report it (or reports inf)."""
     value = info.get(key)
-    return math.nan if value is None else float(value)
+    return math.nan if value is None or math.isinf(float(value)) else float(value)
+
+
+def _flag(info: Mapping[str, Any], key: str) -> bool | None:
+    """``info[key]`` as a bool; None when the env does not report it."""
+    value = info.get(key)
+    return None if value is None else bool(value)
 
 
 def _episode_result(seed: int, info: Mapping[str, Any], truncated: bool, steps: int, steps_at_bound: int,
@@ -85,6 +130,9 @@ def _episode_result(seed: int, info: Mapping[str, Any], truncated: bool, steps: 
         time_to_clear_s=_float(info, "clear_or_elapsed_s") if info.get("cleared", True) else math.nan,
         max_decel_imposed_mps2=_float(info, "max_decel_imposed_mps2"), jerk_rms=_float(info, "jerk_rms"),
         steps=steps, steps_at_bound=steps_at_bound, episode_return=episode_return,
+        safe_success=_flag(info, "safe_success"), hard_braking_events=_float(info, "hard_braking_events"),
+        severe_braking_events=_float(info, "severe_braking_events"), pet_s=_float(info, "pet_s"),
+        committed=_flag(info, "committed"), short_lag_accepted=_flag(info, "short_lag_accepted"),
     )
 
 
@@ -147,27 +195,53 @@ def _mean(values: Sequence[float]) -> float:
     return float(np.mean(present)) if present else math.nan
 
 
-def _rate(flags: Sequence[bool]) -> float:
-    """Share of true ``flags``; NaN for no flags."""
-    return sum(flags) / len(flags) if flags else math.nan
+def _rate(flags: Sequence[bool | None]) -> float:
+    """Share of true ``flags`` among the reported (not None) ones; NaN for none."""
+    present = [f for f in flags if f is not None]
+    return sum(present) / len(present) if present else math.nan
+
+
+def _rate_with_ci(name: str, flags: Sequence[bool | None]) -> dict[str, Any]:
+    """``{name}_rate`` and ``{name}_ci95`` (Wilson) of the reported ``flags``."""
+    present = [f for f in flags if f is not None]
+    return {f"{name}_rate": _rate(present), f"{name}_ci95": wilson_interval(sum(present), len(present))}
+
+
+def _above(values: Sequence[float], threshold: float, strict: bool) -> list[bool | None]:
+    """Per value: above ``threshold`` (``strict``: >, else >=); None for NaN (not reported)."""
+    return [None if math.isnan(v) else (v > threshold if strict else v >= threshold) for v in values]
+
+
+def _safety(results: Sequence[EpisodeResult]) -> dict[str, Any]:
+    """The safety block of :func:`summarize`."""
+    from agents.stats import quantile_interval
+    from envs.departure.metrics import HARD_BRAKING_MPS2, SEVERE_BRAKING_MPS2
+
+    decel = [r.max_decel_imposed_mps2 for r in results]
+    committed = [r for r in results if r.committed]
+    pet = quantile_interval([r.pet_s for r in results], 0.05)
+    return {
+        **_rate_with_ci("collision", [r.crashed for r in results]),
+        "red_violation_rate": _rate([r.red_light_violation for r in results]),
+        **_rate_with_ci("hard_braking", _above(decel, HARD_BRAKING_MPS2, strict=True)),
+        **_rate_with_ci("severe_braking", _above(decel, SEVERE_BRAKING_MPS2, strict=False)),
+        **_rate_with_ci("short_lag", [r.short_lag_accepted for r in committed]),
+        "committed_episodes": len(committed),
+        "pet_p5_s": pet.estimate, "pet_p5_ci95": (pet.low, pet.high), "pet_episodes": pet.n,
+        "max_decel_imposed_mps2": _mean(decel),
+    }
 
 
 def summarize(results: Sequence[EpisodeResult]) -> dict[str, Any]:
-    """The metrics of the module docstring over ``results``."""
-    n = len(results)
-    successes = [r.success for r in results]
-    crashes = [r.crashed for r in results]
+    """The metrics of the module docstring over ``results``: safety, efficiency, comfort and learning."""
     steps = sum(r.steps for r in results)
     return {
-        "episodes": n,
-        "success_rate": _rate(successes),
-        "success_ci95": wilson_interval(sum(successes), n),
-        "collision_rate": _rate(crashes),
-        "collision_ci95": wilson_interval(sum(crashes), n),
-        "red_violation_rate": _rate([r.red_light_violation for r in results]),
+        "episodes": len(results),
+        **_safety(results),
+        **_rate_with_ci("safe_success", [r.safe_success for r in results]),
+        **_rate_with_ci("success", [r.success for r in results]),
         "timeout_rate": _rate([r.truncated for r in results]),
         "time_to_clear_s": _mean([r.time_to_clear_s for r in results if r.success]),
-        "max_decel_imposed_mps2": _mean([r.max_decel_imposed_mps2 for r in results]),
         "jerk_rms": _mean([r.jerk_rms for r in results]),
         "pct_steps_at_bound": 100.0 * sum(r.steps_at_bound for r in results) / steps if steps else math.nan,
         "mean_return": _mean([r.episode_return for r in results]),
@@ -236,18 +310,85 @@ def format_value(value: Any, fmt: str) -> str:
     return fmt.format(value)
 
 
-METRIC_ROWS = (
-    ("episodes", "episodes", "{:d}"),
-    ("success_rate", "success rate [%]", "{:.1%}"),
-    ("collision_rate", "collision rate [%]", "{:.1%}"),
-    ("time_to_clear_s", "time to clear [s]", "{:.2f}"),
-    ("max_decel_imposed_mps2", "imposed deceleration [m/s²]", "{:.2f}"),
-    ("jerk_rms", "jerk RMS [m/s³]", "{:.2f}"),
-    ("pct_steps_at_bound", "steps at the acceleration bound [%]", "{:.1f}"),
-    ("mean_return", "mean return", "{:.2f}"),
+def format_rate(summary: Mapping[str, Any], name: str) -> str:
+    """``{name}_rate`` with its ``{name}_ci95`` in %, e.g. ``12.0 [7.5, 18.6]`` (``-`` when missing)."""
+    low, high = summary.get(f"{name}_ci95") or (None, None)
+    pct = [None if v is None or math.isnan(v) else 100.0 * v for v in (summary.get(f"{name}_rate"), low, high)]
+    if pct[0] is None:
+        return "-"
+    return f"{pct[0]:.1f} [{format_value(pct[1], '{:.1f}')}, {format_value(pct[2], '{:.1f}')}]"
+
+
+def format_pet(summary: Mapping[str, Any]) -> str:
+    """``pet_p5_s`` with its CI and sample size, e.g. ``0.85 [0.40, 1.10] (n = 180)``."""
+    low, high = summary.get("pet_p5_ci95") or (None, None)
+    if format_value(summary.get("pet_p5_s"), "") == "-":
+        return "-"
+    return (f"{summary['pet_p5_s']:.2f} [{format_value(low, '{:.2f}')}, {format_value(high, '{:.2f}')}] "
+            f"(n = {summary.get('pet_episodes', 0)})")
+
+
+#: the rows of :func:`format_table`: (block, label, text of a summary)
+METRIC_ROWS: tuple[tuple[str, str, Callable[[Mapping[str, Any]], str]], ...] = (
+    ("", "episodes", lambda s: format_value(s.get("episodes"), "{:d}")),
+    ("efficiency", "safe success rate [%, 95 % CI]", lambda s: format_rate(s, "safe_success")),
+    ("efficiency", "success rate [%, 95 % CI]", lambda s: format_rate(s, "success")),
+    ("efficiency", "timeouts [%]", lambda s: format_value(_pct(s.get("timeout_rate")), "{:.1f}")),
+    ("efficiency", "time to clear [s]", lambda s: format_value(s.get("time_to_clear_s"), "{:.2f}")),
+    ("safety", "collision rate [%, 95 % CI]", lambda s: format_rate(s, "collision")),
+    ("safety", "red-light violations [%]", lambda s: format_value(_pct(s.get("red_violation_rate")), "{:.1f}")),
+    ("safety", "hard braking > 3.4 m/s² [%, 95 % CI]", lambda s: format_rate(s, "hard_braking")),
+    ("safety", "braking >= 6 m/s² [%, 95 % CI]", lambda s: format_rate(s, "severe_braking")),
+    ("safety", "lag < own clearing time [% of commits]", lambda s: format_rate(s, "short_lag")),
+    ("safety", "PET p5 [s, 95 % CI]", format_pet),
+    ("safety", "mean imposed deceleration [m/s²]", lambda s: format_value(s.get("max_decel_imposed_mps2"), "{:.2f}")),
+    ("comfort", "jerk RMS [m/s³]", lambda s: format_value(s.get("jerk_rms"), "{:.2f}")),
+    ("comfort", "steps at the acceleration bound [%]", lambda s: format_value(s.get("pct_steps_at_bound"), "{:.1f}")),
+    ("learning", "mean return", lambda s: format_value(s.get("mean_return"), "{:.2f}")),
 )
 
 
+def _pct(value: Any) -> Any:
+    """A share as % (None and NaN pass through)."""
+    return value if value is None or math.isnan(value) else 100.0 * value
+
+
 def format_table(summary: Mapping[str, Any]) -> str:
-    """Two-column text table of a summary."""
-    return "\n".join(f"{label:<38} {format_value(summary.get(key), fmt)}" for key, label, fmt in METRIC_ROWS)
+    """Text table of a summary, in blocks: efficiency, then safety, then comfort and learning."""
+    lines, block = [], None
+    for name, label, text in METRIC_ROWS:
+        if name != block and name:
+            lines.append(f"-- {name}")
+        block = name
+        lines.append(f"{label:<42} {text(summary)}")
+    return "\n".join(lines)
+
+
+#: the columns of :func:`format_markdown` after a row's leading columns: (header, text of a summary)
+MARKDOWN_COLUMNS: tuple[tuple[str, Callable[[Mapping[str, Any]], str]], ...] = (
+    ("episodes", lambda s: format_value(s.get("episodes"), "{:d}")),
+    ("**efficiency**: safe success % [95 % CI]", lambda s: format_rate(s, "safe_success")),
+    ("success %", lambda s: format_rate(s, "success")),
+    ("timeout %", lambda s: format_value(_pct(s.get("timeout_rate")), "{:.1f}")),
+    ("time to clear s", lambda s: format_value(s.get("time_to_clear_s"), "{:.2f}")),
+    ("**safety**: collision % [95 % CI]", lambda s: format_rate(s, "collision")),
+    ("red %", lambda s: format_value(_pct(s.get("red_violation_rate")), "{:.1f}")),
+    ("hard braking > 3.4 m/s² %", lambda s: format_rate(s, "hard_braking")),
+    ("braking ≥ 6 m/s² %", lambda s: format_rate(s, "severe_braking")),
+    ("lag < own clearing time % of commits", lambda s: format_rate(s, "short_lag")),
+    ("PET p5 s", format_pet),
+    ("imposed decel m/s²", lambda s: format_value(s.get("max_decel_imposed_mps2"), "{:.2f}")),
+    ("jerk RMS m/s³", lambda s: format_value(s.get("jerk_rms"), "{:.2f}")),
+    ("at bound %", lambda s: format_value(s.get("pct_steps_at_bound"), "{:.1f}")),
+    ("return", lambda s: format_value(s.get("mean_return"), "{:.2f}")),
+)
+
+
+def format_markdown(rows: Sequence[Mapping[str, Any]], lead: Sequence[tuple[str, str]]) -> str:
+    """A markdown table of summaries: the ``lead`` columns ``(header, row key)`` then :data:`MARKDOWN_COLUMNS`."""
+    headers = [h for h, _ in lead] + [h for h, _ in MARKDOWN_COLUMNS]
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    for r in rows:
+        cells = [str(r[key]) for _, key in lead] + [text(r) for _, text in MARKDOWN_COLUMNS]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)

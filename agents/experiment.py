@@ -61,12 +61,23 @@ def train_job(train_config: str, seed: int, runs_dir: str, allow_pickle: bool = 
                      allow_pickle=allow_pickle).out_dir)
 
 
-def condition_kwargs(base_kwargs: dict[str, Any], limits: str, overrides: dict[str, Any]) -> dict[str, Any]:
-    """Env kwargs of a test condition: the training kwargs with the limits mode and overrides."""
+def condition_kwargs(base_kwargs: dict[str, Any], limits: str, overrides: dict[str, Any],
+                     traffic_limits: str = "same") -> dict[str, Any]:
+    """Env kwargs of a test condition: the training kwargs with the overrides, the ego's limits mode ``limits``
+    and the traffic's ``traffic_limits`` (``traffic_acceleration_limits``). "same" (the traffic's limits switch
+    with the ego's) leaves the key out, so those kwargs are exactly those of the experiment before the key."""
     config = dict(base_kwargs.get("config", {}))
     config.update(overrides)
     config["acceleration_limits"] = limits
+    if traffic_limits != "same":
+        config["traffic_acceleration_limits"] = traffic_limits
     return {**base_kwargs, "config": config}
+
+
+def eval_cell_name(cond: str, limits: str, traffic_limits: str = "same") -> str:
+    """The file-name part of one evaluation cell: ``COND__LIMITS``, plus ``__traffic-MODE`` when the traffic's
+    limits are fixed (so the "same" cells keep the names of the experiment before ``eval.traffic_limits``)."""
+    return f"{cond}__{limits}" + ("" if traffic_limits == "same" else f"__traffic-{traffic_limits}")
 
 
 def eval_job(policy: str, env_id: str, env_kwargs: dict[str, Any], seeds: Sequence[int], episodes: int,
@@ -117,7 +128,9 @@ def train_stage(exp: ExperimentConfig, backend: str = "local", address: str | No
 
 
 def eval_plan(exp: ExperimentConfig) -> list[tuple[Any, ...]]:
-    """Every (policy, condition, limits) evaluation job of the experiment: :func:`eval_job` arguments.
+    """Every (policy, condition, traffic limits, limits) evaluation job of the experiment: :func:`eval_job`
+    arguments. ``eval.traffic_limits`` "same" gives the contrast of everyone's limits switched together, a
+    fixed mode the contrast of the ego's limits alone (:func:`condition_kwargs`, :func:`eval_cell_name`).
 
     The baselines are evaluated on the conditions built from the first training file's env kwargs.
     """
@@ -128,15 +141,16 @@ def eval_plan(exp: ExperimentConfig) -> list[tuple[Any, ...]]:
     for label, path in exp.train.items():
         cfg = load_train_config(path)
         for cond, overrides in exp.conditions.items():
-            for lim in exp.eval_limits:
-                kwargs = condition_kwargs(cfg.env_kwargs, lim, overrides)
+            for traffic, lim in ((t, lim) for t in exp.eval_traffic_limits for lim in exp.eval_limits):
+                kwargs = condition_kwargs(cfg.env_kwargs, lim, overrides, traffic)
+                cell = eval_cell_name(cond, lim, traffic)
                 for seed in exp.seeds:
                     run = exp.runs_dir / cfg.name / f"seed_{seed}"
-                    out = exp.runs_dir / "eval" / f"{label}__seed{seed}__{cond}__{lim}.json"
+                    out = exp.runs_dir / "eval" / f"{label}__seed{seed}__{cell}.json"
                     jobs.append((str(run), cfg.env_id, kwargs, exp.eval_seeds, exp.eval_episodes, str(out)))
                 if label == next(iter(exp.train)):
                     for base in exp.baselines:
-                        out = exp.runs_dir / "eval" / f"baseline-{base}__{cond}__{lim}.json"
+                        out = exp.runs_dir / "eval" / f"baseline-{base}__{cell}.json"
                         jobs.append((f"{BASELINE_PREFIX}{base}", cfg.env_id, kwargs, exp.eval_seeds, exp.eval_episodes,
                                      str(out)))
     return jobs

@@ -8,7 +8,10 @@ Example::
     eval:
       episodes: 100                        # episodes per evaluation seed
       seeds: [100000]                      # evaluation seed s → episodes reset with s, s + 1, …
-      limits: [stock, realistic]           # acceleration_limits modes evaluated
+      limits: [stock, realistic]           # acceleration_limits modes evaluated (the ego's limits)
+      traffic_limits: [same, realistic]    # traffic_acceleration_limits of each evaluation (default [same]):
+                                           # same = everyone's limits switched together, stock|realistic =
+                                           # the traffic's fixed, so eval.limits switches the ego's alone
       conditions: {flat_car: {ego_category: V1, grade_pct: 0.0}}   # name → env config overrides
     baselines: [physics_aware, critical_gap, full_throttle]
     runs_dir: runs/experiments/departure_limits        # default: runs/experiments/<name>
@@ -29,8 +32,10 @@ from dynamics.files import load_yaml
 
 REPO = Path(__file__).resolve().parent.parent
 LIMITS = ("stock", "realistic")
+#: values of ``eval.traffic_limits`` (the env's ``traffic_acceleration_limits``); "same" is the default contrast
+TRAFFIC_LIMITS = ("same", *LIMITS)
 _KEYS = ("name", "train", "seeds", "eval", "baselines", "runs_dir", "results_dir")
-_EVAL_KEYS = ("episodes", "seeds", "limits", "conditions")
+_EVAL_KEYS = ("episodes", "seeds", "limits", "traffic_limits", "conditions")
 #: engineering bounds: training seeds (the experiment uses 5), evaluation seeds and episodes per seed
 #: (it uses 1 × 100), test conditions (it uses 5)
 SEEDS_MAX, EVAL_SEEDS_MAX, EVAL_EPISODES_MAX, CONDITIONS_MAX = 100, 1000, 1_000_000, 100
@@ -46,6 +51,8 @@ class ExperimentConfig:
     eval_episodes: int
     eval_seeds: tuple[int, ...]
     eval_limits: tuple[str, ...]
+    #: ``traffic_acceleration_limits`` of the evaluations: "same" (everyone's limits together) and/or a fixed mode
+    eval_traffic_limits: tuple[str, ...]
     conditions: dict[str, dict[str, Any]]
     baselines: tuple[str, ...]
     runs_dir: Path
@@ -91,12 +98,18 @@ def _seeds(value: Any, field: str, max_len: int, episodes: int = 1) -> tuple[int
     return tuple(Integer(0, SEED_MAX - episodes + 1)(s, field) for s in value)
 
 
-def _eval_limits(ev: dict[str, Any]) -> tuple[str, ...]:
-    """``eval.limits``: acceleration_limits modes, each one of :data:`LIMITS`."""
-    limits = ev.get("limits", LIMITS)
+def _eval_limits(ev: dict[str, Any], key: str = "limits", options: tuple[str, ...] = LIMITS,
+                 default: tuple[str, ...] = LIMITS) -> tuple[str, ...]:
+    """``eval.limits`` (acceleration_limits modes, each one of :data:`LIMITS`) or ``eval.traffic_limits``
+    (``key``, ``options`` :data:`TRAFFIC_LIMITS`, ``default`` ("same",)): a non-empty list without repeats."""
+    field = f"eval.{key}"
+    limits = ev.get(key, default)
     if not isinstance(limits, list | tuple) or not limits:
-        raise ConfigError("eval.limits", f"must be a list of {', '.join(LIMITS)}")
-    return tuple(Choice(LIMITS)(lim, "eval.limits") for lim in limits)
+        raise ConfigError(field, f"must be a list of {', '.join(options)}")
+    out = tuple(Choice(options)(lim, field) for lim in limits)
+    if len(set(out)) < len(out):
+        raise ConfigError(field, f"lists a mode twice: {list(out)}")
+    return out
 
 
 def _conditions(ev: dict[str, Any]) -> dict[str, dict[str, Any]]:
@@ -136,7 +149,8 @@ def load_experiment(path: str | Path) -> ExperimentConfig:
     return ExperimentConfig(
         name=name, train=_train_paths(data), seeds=_seeds(data.get("seeds", [0]), "seeds", SEEDS_MAX),
         eval_episodes=episodes, eval_seeds=_seeds(ev.get("seeds", [100_000]), "eval.seeds", EVAL_SEEDS_MAX, episodes),
-        eval_limits=_eval_limits(ev), conditions=_conditions(ev), baselines=_baselines(data.get("baselines", [])),
+        eval_limits=_eval_limits(ev), eval_traffic_limits=_eval_limits(ev, "traffic_limits", TRAFFIC_LIMITS, ("same",)),
+        conditions=_conditions(ev), baselines=_baselines(data.get("baselines", [])),
         runs_dir=_path(data.get("runs_dir", f"runs/experiments/{name}"), "runs_dir"),
         results_dir=_path(data.get("results_dir", "docs/results"), "results_dir"),
     )

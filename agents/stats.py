@@ -1,4 +1,5 @@
-"""Aggregate statistics across training seeds: interquartile mean with a 95 % bootstrap CI.
+"""Aggregate statistics: interquartile mean across training seeds with a 95 % bootstrap CI; quantiles with
+their distribution-free CI (the PET p5 of :mod:`agents.evaluate`).
 
 The interquartile mean (IQM) is the mean of the middle 50 % of the values (scipy's
 ``trim_mean(x, 0.25)``), as recommended by Agarwal et al., "Deep RL at the edge of the statistical
@@ -56,3 +57,21 @@ def relative_pct(value: float, reference: float) -> float | None:
     if reference == 0 or not np.isfinite(reference):
         return None
     return 100.0 * (value - reference) / abs(reference)
+
+
+def quantile_interval(values: Sequence[float], q: float, confidence: float = 0.95) -> Interval:
+    """The ``q``-quantile of the finite ``values`` (numpy's linear interpolation) with a distribution-free CI.
+
+    The CI is [x_(r), x_(s)] of the sorted values, r and s from the α/2 and 1 − α/2 quantiles of
+    Binomial(n, q), so that it covers the true quantile with at least ``confidence`` whatever the
+    distribution (Conover, *Practical Nonparametric Statistics*, 3rd ed., 1999, §3.2); an end beyond
+    the sample is clipped to it (then the interval is narrower than that guarantee)."""
+    data = np.sort(np.asarray([v for v in values if v is not None and np.isfinite(v)], dtype=float))
+    n = int(data.size)
+    if n == 0:
+        return Interval(float("nan"), float("nan"), float("nan"), 0)
+    alpha = 1.0 - confidence
+    low_index = int(stats.binom.ppf(alpha / 2, n, q)) - 1
+    high_index = int(stats.binom.ppf(1.0 - alpha / 2, n, q))
+    return Interval(float(np.quantile(data, q)), float(data[max(low_index, 0)]), float(data[min(high_index, n - 1)]),
+                    n)

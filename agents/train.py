@@ -147,8 +147,14 @@ def _vec_envs(cfg: TrainConfig, seed: int, out: Path) -> tuple[Any, Any]:
     env = make_vec_env(cfg, seed, cfg.n_envs, cfg.env_kwargs, cfg.vec_env, out / "monitor")
     eval_env = make_vec_env(cfg, seed + 10_000, 1, {**cfg.env_kwargs, **cfg.eval_env_kwargs}, "dummy", None)
     if cfg.normalize_obs or cfg.normalize_reward:
-        env = VecNormalize(env, norm_obs=cfg.normalize_obs, norm_reward=cfg.normalize_reward)
-        eval_env = VecNormalize(eval_env, norm_obs=cfg.normalize_obs, norm_reward=False, training=False)
+        # VecNormalize's epsilon floors every entry's variance, so that an entry constant in training
+        # cannot saturate on an unseen value (envs.departure.observation.OBS_VARIANCE_FLOOR)
+        from envs.departure.observation import OBS_VARIANCE_FLOOR
+
+        env = VecNormalize(env, norm_obs=cfg.normalize_obs, norm_reward=cfg.normalize_reward,
+                           epsilon=OBS_VARIANCE_FLOOR)
+        eval_env = VecNormalize(eval_env, norm_obs=cfg.normalize_obs, norm_reward=False, training=False,
+                                epsilon=OBS_VARIANCE_FLOOR)
     return env, eval_env
 
 

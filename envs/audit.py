@@ -51,7 +51,7 @@ A_EPS_MPS2 = 0.05
 SURFACES = ("dry_asphalt", "wet_asphalt", "snow", "ice")
 #: "the launch": the speeds reported apart [m/s] (the fitted domains used to start at 2.6-4 m/s)
 LAUNCH_SPEED_MPS = 4.0
-#: the load bands reported apart, as fractions of the category's payload (issue 14's V3 target at
+#: the load bands reported apart, as fractions of the category's payload (the V3 target at
 #: ¼, ½ and ¾ payload); a band holds the points within ``LOAD_BAND_HALF_WIDTH`` x payload of its centre
 LOAD_BAND_FRACTIONS = (0.25, 0.5, 0.75)
 #: half width of a load band [fraction of payload]: the three bands tile 12.5-87.5 % of payload

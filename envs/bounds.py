@@ -147,6 +147,17 @@ def check_mode(value: Any) -> str:
     return choice("acceleration_limits", value, MODES)
 
 
+#: values of config ``traffic_acceleration_limits``: "same" follows the ego's ``acceleration_limits``
+TRAFFIC_MODES = ("same", *MODES)
+
+
+def traffic_mode(value: Any, ego_mode: str) -> str:
+    """Config ``traffic_acceleration_limits`` (one of :data:`TRAFFIC_MODES`) resolved against the ego's
+    mode ``ego_mode``: "stock" or "realistic"; ConfigError naming the key otherwise."""
+    mode = choice("traffic_acceleration_limits", value, TRAFFIC_MODES)
+    return ego_mode if mode == "same" else mode
+
+
 def check_surface_mu(value: Any) -> float:
     """Config ``surface_mu`` as a float inside :data:`SURFACE_MU_RANGE`; ConfigError otherwise."""
     return real("surface_mu", value, *SURFACE_MU_RANGE)

@@ -37,14 +37,18 @@ class MaxAccelHighwayFastEnv(MaxAccelEnvMixin, HighwayEnvFast):
     **Episode end**: *terminated* on ego crash; *truncated* after ``duration`` (30 s; 1 Hz policy,
     5 Hz simulation).
 
-    **Config keys** (in addition to highway-env's): ``acceleration_limits``, ``acceleration_model``,
-    ``limits_files``, ``ego``, ``traffic_mix``, ``grade``, ``surface_mu``, ``ego_initial_speed_mps``
-    [m/s]; see :mod:`envs.limits_env`. Change them between episodes with ``set_limits``.
+    **Config keys** (in addition to highway-env's): ``acceleration_limits``, ``traffic_acceleration_limits``,
+    ``acceleration_model``, ``limits_files``, ``ego``, ``traffic_mix``, ``grade``, ``surface_mu``,
+    ``ego_initial_speed_mps`` [m/s]; see :mod:`envs.limits_env`. Change them between episodes with ``set_limits``.
+
+    ``traffic_acceleration_limits``: ``"same"`` (default: as ``acceleration_limits``), ``"stock"`` or
+    ``"realistic"``: the traffic's limits apart from the ego's; braking bounds: :mod:`envs.limits_env`.
 
     ``acceleration_model`` (realistic mode): ``"envelope"`` (default; the best audit figures, docs/validation.md),
     ``"gear_spline"`` or ``"eq3"`` (to reproduce the paper); the models: :mod:`envs.accel_limits`.
 
-    **Info**: highway-env's keys plus ``acceleration_limits``, ``acceleration_model``, ``surface_mu``,
+    **Info**: highway-env's keys plus ``acceleration_limits``, ``traffic_acceleration_limits`` (resolved),
+    ``acceleration_model``, ``surface_mu``,
     ``raw_command_mps2``, ``applied_acceleration_mps2``, ``a_max_mps2``, ``grade_pct``, ``ego_category``,
     ``ego_load_kg``.
 

@@ -58,13 +58,18 @@ class MaxAccelIntersectionEnv(MaxAccelEnvMixin, ConnectedLaneIntersectionEnv):
     *truncated* when ``duration`` (13 s at 1 Hz policy, 15 Hz simulation) elapses.
 
     **Config keys** (in addition to highway-env's): ``acceleration_limits`` ("realistic" |
-    "stock"), ``acceleration_model``, ``limits_files``, ``ego``, ``traffic_mix``, ``grade``, ``surface_mu``; see
-    :mod:`envs.limits_env` and docs/envs.md. Change them between episodes with ``set_limits``.
+    "stock"), ``traffic_acceleration_limits``, ``acceleration_model``, ``limits_files``, ``ego``, ``traffic_mix``,
+    ``grade``, ``surface_mu``; see :mod:`envs.limits_env` and docs/envs.md. Change them between episodes with
+    ``set_limits``.
+
+    ``traffic_acceleration_limits``: ``"same"`` (default: as ``acceleration_limits``), ``"stock"`` or
+    ``"realistic"``: the traffic's limits apart from the ego's; braking bounds: :mod:`envs.limits_env`.
 
     ``acceleration_model`` (realistic mode): ``"envelope"`` (default; the best audit figures, docs/validation.md),
     ``"gear_spline"`` or ``"eq3"`` (to reproduce the paper); the models: :mod:`envs.accel_limits`.
 
-    **Info**: highway-env's keys plus ``acceleration_limits``, ``acceleration_model``, ``surface_mu``,
+    **Info**: highway-env's keys plus ``acceleration_limits``, ``traffic_acceleration_limits`` (resolved),
+    ``acceleration_model``, ``surface_mu``,
     ``raw_command_mps2``, ``applied_acceleration_mps2``, ``a_max_mps2``, ``grade_pct``, ``ego_category``,
     ``ego_load_kg``.
 
@@ -90,7 +95,7 @@ class MaxAccelIntersectionEnv(MaxAccelEnvMixin, ConnectedLaneIntersectionEnv):
 
     def _spawn_vehicle(self, *args: Any, **kwargs: Any) -> Any:
         vehicle = super()._spawn_vehicle(*args, **kwargs)
-        if vehicle is None or self._mx.mode != "realistic":
+        if vehicle is None or self._mx.traffic_mode != "realistic":
             return vehicle
         self._bind_traffic(vehicle)
         # highway-env only checks 15 m centre to centre; a 16.5 m truck needs more room

@@ -5,7 +5,9 @@ and only overrides methods; highway-env's classes are never modified.
 
 Config keys added (see docs/envs.md):
 
-``acceleration_limits``  ``"realistic"`` (default) or ``"stock"`` (highway-env exactly)
+``acceleration_limits``  ``"realistic"`` (default) or ``"stock"`` (highway-env exactly): the ego's limits
+``traffic_acceleration_limits``  ``"same"`` (default: as ``acceleration_limits``), ``"stock"`` or
+                         ``"realistic"``: the traffic's limits, apart from the ego's
 ``acceleration_model``   the limits model of the realistic bound: ``"envelope"`` (default,
                          :data:`envs.accel_limits.DEFAULT_MODEL`), ``"gear_spline"`` or ``"eq3"``
                          (:data:`dynamics.limits.MODELS`, :class:`envs.accel_limits.LimitsRegistry`)
@@ -14,6 +16,12 @@ Config keys added (see docs/envs.md):
 ``traffic_mix``          ``{"V1": {"share": .6, "load_kg": [0, 300]}, ...}``
 ``grade``                see :class:`envs.grade.GradeSpec`; drawn once per episode
 ``surface_mu``           peak tyre-road friction coefficient [-]
+
+The traffic's braking bound per ``traffic_acceleration_limits`` mode: stock, highway-env's own (its
+IDM traffic clipped at +-6 m/s², highway-env 1.12.1 ``IDMVehicle.ACC_MAX``); realistic,
+-(min(b_brake, μ g cos α) + g sin α), b_brake the category's ``brake_decel_mps2``
+(:mod:`envs.categories`: cars 8 m/s², V3 5 m/s²). A grade is drawn when either mode is realistic,
+and the ego's category sample too, so the traffic's random draws do not depend on the ego's mode.
 
 ``configure`` checks the whole config before highway-env sees any of it: highway-env's own keys
 through the env's :attr:`MaxAccelEnvMixin.CONFIG_SCHEMA` (:mod:`envs.highway_config`), these keys
@@ -34,7 +42,7 @@ from envs.accel_limits import DEFAULT_MODEL, LimitsRegistry, check_model
 from envs.action_check import check_action
 from envs.actions import bounded_action_factory
 from envs.bounded_vehicle import BOUNDED_TRAFFIC, BoundedVehicleMixin
-from envs.bounds import FittedUse, VehicleBound, check_fitted_domains, check_mode, check_surface_mu
+from envs.bounds import FittedUse, VehicleBound, check_fitted_domains, check_mode, check_surface_mu, traffic_mode
 from envs.categories import (
     DEFAULT_SURFACE_MU,
     DEFAULT_TRAFFIC_MIX,
@@ -48,29 +56,37 @@ from envs.grade import GradeSpec, draw_grade_overlay
 from envs.highway_config import HighwayConfigSchema
 
 #: the maxaccel config keys of the highway-env family (parsed by :class:`_Parsed` and the traffic check)
-MAXACCEL_KEYS = ("acceleration_limits", "acceleration_model", "limits_files", "ego", "traffic_mix", "grade",
-                 "surface_mu", "other_vehicles_type")
+MAXACCEL_KEYS = ("acceleration_limits", "traffic_acceleration_limits", "acceleration_model", "limits_files", "ego",
+                 "traffic_mix", "grade", "surface_mu", "other_vehicles_type")
 
 
 class _Parsed:
     """Validated view of the maxaccel config keys."""
 
     def __init__(self, config: Mapping[str, Any], registry: LimitsRegistry | None) -> None:
-        self.mode = check_mode(config["acceleration_limits"])
+        self.mode = check_mode(config["acceleration_limits"])  #: the ego's limits
+        #: the traffic's limits, ``traffic_acceleration_limits`` resolved: "stock" | "realistic"
+        self.traffic_mode = traffic_mode(config["traffic_acceleration_limits"], self.mode)
         self.model = check_model(config["acceleration_model"])
         self.ego: CategoryChoice = parse_ego(config["ego"])
         self.mix: CategoryChoice = parse_traffic_mix(config["traffic_mix"])
         self.grade: GradeSpec = GradeSpec.parse(config["grade"])
         self.surface_mu = check_surface_mu(config["surface_mu"])
         self.registry = registry if registry is not None else LimitsRegistry(config["limits_files"], self.model)
-        if self.mode == "realistic":
+        if self.any_realistic:
             self._check_domains()
 
+    @property
+    def any_realistic(self) -> bool:
+        """The ego or the traffic has realistic limits: the episode draws a grade and its ego sample."""
+        return "realistic" in (self.mode, self.traffic_mode)
+
     def _check_domains(self) -> None:
-        """Loads and grades of every category the ego and the traffic can draw, in the fitted domain."""
+        """Loads and grades of every category with realistic limits the ego or the traffic can draw, in the
+        fitted domain."""
         grades = self.grade.extent_pct()
-        uses = [FittedUse("load_kg", cat, load, grades) for choice in (self.ego, self.mix)
-                for cat, load in choice.drawable()]
+        choices = [c for c, m in ((self.ego, self.mode), (self.mix, self.traffic_mode)) if m == "realistic"]
+        uses = [FittedUse("load_kg", cat, load, grades) for choice in choices for cat, load in choice.drawable()]
         check_fitted_domains(self.registry, uses, "grade", self.surface_mu)
 
 
@@ -100,6 +116,7 @@ class MaxAccelEnvMixin:
         config.update(
             {
                 "acceleration_limits": "realistic",
+                "traffic_acceleration_limits": "same",
                 "acceleration_model": DEFAULT_MODEL,
                 "limits_files": {},
                 "ego": {"category": "V1", "load_kg": 0.0},
@@ -147,8 +164,10 @@ class MaxAccelEnvMixin:
         limits_files: dict[str, str] | None = None,
         surface_mu: float | None = None,
         acceleration_model: str | None = None,
+        traffic_acceleration_limits: str | None = None,
     ) -> None:
-        """Change limit mode, limits model, grade distribution, ego/traffic categories or files between episodes.
+        """Change the ego's or the traffic's limit mode, limits model, grade distribution, ego/traffic categories
+        or files between episodes.
 
         Takes effect at the next ``reset()``. Validated at once (ConfigError, config unchanged).
         Usable through ``vec_env.env_method("set_limits", acceleration_limits="stock")``.
@@ -163,6 +182,7 @@ class MaxAccelEnvMixin:
                 ("limits_files", limits_files),
                 ("surface_mu", surface_mu),
                 ("acceleration_model", acceleration_model),
+                ("traffic_acceleration_limits", traffic_acceleration_limits),
             )
             if value is not None
         }
@@ -172,6 +192,11 @@ class MaxAccelEnvMixin:
     def acceleration_limits(self) -> str:
         """The active mode, ``"stock"`` or ``"realistic"``."""
         return self._mx.mode
+
+    @property
+    def traffic_acceleration_limits(self) -> str:
+        """The traffic's active mode (``traffic_acceleration_limits`` resolved), ``"stock"`` or ``"realistic"``."""
+        return self._mx.traffic_mode
 
     @property
     def acceleration_model(self) -> str:
@@ -201,8 +226,9 @@ class MaxAccelEnvMixin:
         return self._mx_rng
 
     def _attach_grade(self) -> None:
-        """Draw the episode's grade and attach the per-lane profiles to the road network."""
-        if self._mx.mode != "realistic":
+        """Draw the episode's grade and attach the per-lane profiles to the road network (the ego or the
+        traffic has realistic limits)."""
+        if not self._mx.any_realistic:
             return
         g = self._mx.grade.draw(self._rng)
         self._mx_episode_grade_pct = g
@@ -212,22 +238,28 @@ class MaxAccelEnvMixin:
         return VehicleBound.make(self._mx.registry, category, load_kg, self._mx.surface_mu)
 
     def _bind_traffic(self, vehicle: Any) -> None:
-        if self._mx.mode == "realistic" and isinstance(vehicle, BoundedVehicleMixin):
+        """Give a traffic vehicle its category, load and bound (the traffic has realistic limits)."""
+        if self._mx.traffic_mode == "realistic" and isinstance(vehicle, BoundedVehicleMixin):
             cat, load = self._mx.mix.sample(self._rng)
             vehicle.set_bound(self._make_bound(cat, load))
 
     def _bind_egos(self) -> None:
-        if self._mx.mode != "realistic":
+        """Give each ego its category, load and bound (the ego has realistic limits). The ego's sample is drawn
+        whenever the ego or the traffic has realistic limits, so the traffic's draws after it do not depend
+        on the ego's mode."""
+        if not self._mx.any_realistic:
             return
         for ego in self.controlled_vehicles:
             cat, load = self._mx.ego.sample(self._rng)
-            ego.set_bound(self._make_bound(cat, load))
+            if self._mx.mode == "realistic":
+                ego.set_bound(self._make_bound(cat, load))
 
     # ---------------------------------------------------------------- outputs
     def _info(self, obs: Any, action: Any = None) -> dict[str, Any]:
         info: dict[str, Any] = super()._info(obs, action)  # type: ignore[misc]
         ego = self.controlled_vehicles[0] if self.controlled_vehicles else None
         info["acceleration_limits"] = self._mx.mode
+        info["traffic_acceleration_limits"] = self._mx.traffic_mode
         info["acceleration_model"] = self._mx.model
         info["surface_mu"] = float(self._mx.surface_mu)
         if isinstance(ego, BoundedVehicleMixin):
@@ -241,7 +273,7 @@ class MaxAccelEnvMixin:
 
     def render(self) -> Any:
         """highway-env's rendering plus the grade overlay (lane colour + annotation)."""
-        if self.render_mode is None or self._mx.mode != "realistic":
+        if self.render_mode is None or not self._mx.any_realistic:
             return super().render()  # type: ignore[misc]
         from highway_env.envs.common.graphics import EnvViewer
 

@@ -53,25 +53,11 @@ def evaluate_baselines(names: Iterable[str], config: Mapping[str, Any], episodes
 
 
 def format_markdown(rows: Iterable[Mapping[str, Any]]) -> str:
-    """A markdown table of :func:`evaluate_baselines` rows (rates in %, missing values as ``-``)."""
-    from agents.evaluate import format_value
+    """A markdown table of :func:`evaluate_baselines` rows: safety and efficiency columns of
+    :func:`agents.evaluate.format_markdown` (rates in % with 95 % CIs, missing values as ``-``)."""
+    from agents.evaluate import format_markdown as summary_markdown
 
-    def pct(value: float) -> str:
-        return format_value(100 * value, "{:.1f}")
-
-    lines = ["| limits | baseline | episodes | success % [95 % CI] | collision % [95 % CI] | red % | timeout % "
-             "| time to clear s | imposed decel m/s² | jerk RMS m/s³ | at bound % | return |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        (s_lo, s_hi), (c_lo, c_hi) = r["success_ci95"], r["collision_ci95"]
-        lines.append(
-            f"| {r['acceleration_limits']} | {r['baseline']} | {r['episodes']} | {pct(r['success_rate'])} "
-            f"[{pct(s_lo)}, {pct(s_hi)}] | {pct(r['collision_rate'])} [{pct(c_lo)}, {pct(c_hi)}] "
-            f"| {pct(r['red_violation_rate'])} | {pct(r['timeout_rate'])} "
-            f"| {format_value(r['time_to_clear_s'], '{:.2f}')} | {format_value(r['max_decel_imposed_mps2'], '{:.2f}')} "
-            f"| {format_value(r['jerk_rms'], '{:.2f}')} | {format_value(r['pct_steps_at_bound'], '{:.1f}')} "
-            f"| {format_value(r['mean_return'], '{:.2f}')} |")
-    return "\n".join(lines)
+    return summary_markdown(list(rows), (("limits", "acceleration_limits"), ("baseline", "baseline")))
 
 
 def _parse_config(text: str) -> dict[str, Any]:

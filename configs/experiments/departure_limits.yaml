@@ -9,7 +9,11 @@ seeds: [0, 1, 2, 3, 4]
 eval:
   episodes: 100
   seeds: [100000]            # evaluation episodes reset with seeds 100000 … 100099, never used in training
-  limits: [stock, realistic]
+  limits: [stock, realistic]  # the ego's acceleration_limits
+  # traffic_acceleration_limits of the evaluations: same = everyone's limits switched together (the
+  # realistic world against the idealized one); add realistic (or stock) for the ego's limits alone
+  # with the traffic's fixed: [same, realistic]
+  traffic_limits: [same]
   conditions:
     training_distribution: {}
     flat_car: {ego_category: V1, ego_load_kg: 0, grade_pct: 0.0}

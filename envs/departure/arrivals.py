@@ -42,7 +42,9 @@ class _Arrival:
 class PriorityArrivals:
     """Draws and places the priority vehicles of one episode (see module docstring).
 
-    ``make_bound(category name, load_kg)``: the vehicle's bound (None in stock mode)."""
+    ``make_bound(category name, load_kg)``: the vehicle's bound under the traffic's limits
+    (``traffic_acceleration_limits``; None in stock mode, where it brakes at most at
+    :data:`envs.departure.traffic.STOCK_TRAFFIC_ACC_MPS2`)."""
 
     def __init__(self, rng: np.random.Generator, mix: CategoryChoice, desired_speed_mps: float, flow_vph: float,
                  make_bound: Callable[[str, float], VehicleBound | None], params: TrafficParams) -> None:

@@ -1,8 +1,9 @@
 """Config of ``maxaccel/IntersectionDeparture-v0``: defaults, reward weights and validated settings.
 
 :func:`DepartureSettings.parse` checks every key of :data:`DEFAULT_CONFIG` (ConfigError naming the
-key) and, in realistic mode, that every category the ego, the traffic and the queue can draw has
-its loads and grades inside the fitted domain of its coefficient file (:mod:`envs.bounds`).
+key) and that every category with realistic limits (the ego in realistic ``acceleration_limits``, the
+traffic and the queue in realistic ``traffic_acceleration_limits``) has its loads and grades inside
+the fitted domain of its coefficient file (:mod:`envs.bounds`).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from typing import Any
 
 from dynamics.errors import ConfigError
 from envs.accel_limits import DEFAULT_MODEL, LimitsRegistry, check_model
-from envs.bounds import FittedUse, check_fitted_domains, check_mode, check_surface_mu
+from envs.bounds import FittedUse, check_fitted_domains, check_mode, check_surface_mu, traffic_mode
 from envs.categories import (
     DEFAULT_SURFACE_MU,
     DEFAULT_TRAFFIC_MIX,
@@ -26,7 +27,7 @@ from envs.categories import (
     parse_traffic_mix,
 )
 from envs.checks import boolean, choice, integer, interval, key_text, mapping, real, show
-from envs.departure.observation import EGO_FEATURES, parse_features
+from envs.departure.observation import EGO_FEATURES, FEATURE_PRESETS, parse_features
 from envs.departure.road import MANOEUVRES, SignalTiming
 from envs.departure.traffic import TrafficParams
 from envs.grade import GRADE_RANGE_PCT
@@ -64,16 +65,38 @@ IMPOSED_DECEL_THRESHOLD_RANGE_MPS2 = (0.0, 8.0)
 
 @dataclass(frozen=True)
 class RewardWeights:
-    """Reward weights (signed: a negative weight is a penalty). See the env docstring for the terms."""
+    """Reward weights (signed: a negative weight is a penalty); the terms: the env docstring and docs/envs.md.
 
-    progress: float = 1.0  #: x (route distance driven / distance from start to exit), summed over the episode
-    arrival: float = 1.0  #: once, on arrival at the configured exit
-    collision: float = -5.0  #: once, on a crash or a red-light violation (highway-env's collision_reward)
-    time: float = -0.05  #: per second of episode time [1/s] — ESTIMATE (design choice)
-    jerk: float = -2.0e-4  #: x integral of jerk² over the step [1/(m²/s⁵)] — ESTIMATE (design choice)
-    imposed_decel: float = -0.5  #: x (largest imposed deceleration in the step - threshold)+ [s²/m]
+    Reward: every term is charged per second of simulated time or once per event, so
+    the return of a trajectory does not depend on ``simulation_frequency`` or ``policy_frequency``.
+    A crash is worse than any successful episode when ``arrival + time x T + jerk x 22 m/s² x n +
+    imposed_decel x (8 m/s² - threshold) + hard_braking > collision`` (T = ``duration_s``, n = the
+    policy steps in T; progress is in [0, 1] and every other term is <= 0): a success returns at least
+    progress + that sum, a crash at most progress + ``collision``. 22 m/s²: above the most one policy
+    step can change a car's applied acceleration on the default grades, 12.6 m/s² between its
+    braking bound and full throttle at the step's start plus 8.4 m/s² when it stops inside the step
+    (engineering bound, measured on the ±4 % grades); 8 m/s²: the hardest braking bound of the
+    traffic (a car's, envs.categories). With the defaults (T = 30 s, n = 60):
+    1 - 1.5 - 2.64 - 2.3 - 1 = -6.4 > -10."""
+
+    progress: float = 1.0  #: x (route distance driven / distance from start to exit): sums to 1 on arrival [-]
+    arrival: float = 1.0  #: once, on arrival at the configured exit [-]
+    #: once, on a crash or a red-light violation [-]: 3.6 below the bound of the class docstring, so a crash
+    #: is worse than any success — design choice (highway-env's collision_reward is -1 with rewards in [0, 1])
+    collision: float = -10.0
+    time: float = -0.05  #: per second of simulated time [1/s]: -1.5 over a 30 s timeout — ESTIMATE (design choice)
+    #: x the total variation of the ego's applied acceleration, Σ |Δa| = ∫ |jerk| dt [1/(m/s²)]: a smooth
+    #: departure (0 -> a_max -> cruise, ~6 m/s²) costs ~0.01, a uniform-random policy ~0.3 — ESTIMATE (design
+    #: choice; the integral of |jerk| instead of jerk² because Σ j² dt grows with the simulation frequency)
+    jerk: float = -2.0e-3
+    #: x (d_max - threshold)+ over the episode [1/(m/s²)], d_max the largest deceleration the ego imposed on
+    #: a priority vehicle, charged as d_max grows: -2.3 for a forced 8 m/s² stop — design choice
+    imposed_decel: float = -0.5
+    #: once, when d_max first exceeds the threshold [-]: a hard braking ends a safe success — design choice
+    hard_braking: float = -1.0
     #: deceleration of a priority vehicle that counts as imposed [m/s²]: 3.4 m/s², the comfortable
-    #: deceleration of AASHTO's stopping-sight-distance model (Green Book 2018, §3.2.2)
+    #: deceleration of AASHTO's stopping-sight-distance model (Green Book 2018, §3.2.2); the hard-braking
+    #: threshold of the safety metrics (envs.departure.metrics.HARD_BRAKING_MPS2)
     imposed_decel_threshold_mps2: float = 3.4
 
 
@@ -81,6 +104,9 @@ _REWARD_KEYS = tuple(f.name for f in fields(RewardWeights))
 
 DEFAULT_CONFIG: dict[str, Any] = {
     "acceleration_limits": "realistic",
+    # traffic limits: the priority traffic's and the queue's mode; "same" follows
+    # acceleration_limits, "stock" | "realistic" fixes it whatever the ego's mode
+    "traffic_acceleration_limits": "same",
     "acceleration_model": DEFAULT_MODEL,
     "control": "stop_sign",
     "action_type": "continuous",
@@ -96,8 +122,8 @@ DEFAULT_CONFIG: dict[str, Any] = {
     "traffic_mix": {"V1": 0.55, "V2": 0.35, "V3": 0.10},
     "traffic_speed_mps": TrafficParams().desired_speed_mps,
     "queue_length": 0,
-    "observation_features": {name: True for name in
-                             ("speed", "applied_acceleration", "last_command", "grade", "category", "load", "a_max")},
+    # observation: the "onboard" preset, what the driver knows; "privileged" adds a_max
+    "observation_features": "onboard",
     "vehicles_per_lane": 3,
     "reward": {k: getattr(RewardWeights(), k) for k in _REWARD_KEYS},
     "duration_s": 30.0,  # ESTIMATE: ~4x the clearing time of a loaded truck on an upgrade
@@ -115,7 +141,9 @@ SPACE_KEYS = ("action_type", "observation_features", "vehicles_per_lane")
 class DepartureSettings:
     """Validated config of one :class:`envs.departure.env.IntersectionDepartureEnv` (see :meth:`parse`)."""
 
-    mode: str  #: ``acceleration_limits``
+    mode: str  #: ``acceleration_limits``: the ego's limits
+    #: ``traffic_acceleration_limits`` resolved: the priority traffic's and the queue's limits, "stock" | "realistic"
+    traffic_mode: str
     model: str  #: ``acceleration_model``, the model of ``registry``
     control: str  #: "stop_sign" or "signal"
     action_type: str  #: "continuous" or "discrete"
@@ -145,6 +173,7 @@ class DepartureSettings:
         ``registry``: the limits of ``config`` (:func:`make_registry`, which checks ``acceleration_model``)."""
         check_config_keys(config)
         mode = check_mode(config["acceleration_limits"])
+        traffic = traffic_mode(config["traffic_acceleration_limits"], mode)
         control = choice("control", config["control"], ("stop_sign", "signal"))
         action_type = choice("action_type", config["action_type"], ("continuous", "discrete"))
         action_mapping = choice("action_mapping", config["action_mapping"], ("nominal", "feasible"))
@@ -163,23 +192,27 @@ class DepartureSettings:
         wait = _signal_wait(config["signal_wait_s"])
         mu = check_surface_mu(config["surface_mu"])
         out = DepartureSettings(
-            mode=mode, model=registry.model, control=control, action_type=action_type, action_mapping=action_mapping,
+            mode=mode, traffic_mode=traffic, model=registry.model, control=control, action_type=action_type,
+            action_mapping=action_mapping,
             nominal_lo_mps2=nominal_lo, nominal_hi_mps2=nominal_hi, manoeuvres=manoeuvres, ego=ego,
             grade_pct=grade, flow_vph=flow, mix=mix, traffic_speed_mps=speed, queue_length=queue,
             features=features, vehicles_per_lane=vehicles_per_lane, reward=reward, duration_s=duration,
             signal_wait_s=wait, sim_hz=sim_hz, policy_hz=policy_hz, surface_mu=mu,
         )
-        if mode == "realistic":
+        if "realistic" in (mode, traffic):
             check_fitted_domains(registry, out.fitted_uses(), "grade_pct", mu)
         return out
 
     def fitted_uses(self) -> list[FittedUse]:
-        """Every category the ego, the traffic and the queue can draw, with its loads and grades.
+        """Every category with realistic limits the ego, the traffic and the queue can draw, with its loads
+        and grades (the ego's if ``mode``, the traffic's and queue's if ``traffic_mode`` is "realistic").
 
         Priority traffic drives the level major road; the ego and queue vehicles the graded approach."""
         mix_grades = self.grade_pct if self.queue_length > 0 else (0.0, 0.0)
-        return [FittedUse("ego_load_kg", cat, load, self.grade_pct) for cat, load in self.ego.drawable()] + [
-            FittedUse(f"traffic_mix.{cat.name}", cat, load, mix_grades) for cat, load in self.mix.drawable()]
+        ego = self.ego.drawable() if self.mode == "realistic" else ()
+        mix = self.mix.drawable() if self.traffic_mode == "realistic" else ()
+        return [FittedUse("ego_load_kg", cat, load, self.grade_pct) for cat, load in ego] + [
+            FittedUse(f"traffic_mix.{cat.name}", cat, load, mix_grades) for cat, load in mix]
 
 
 def make_registry(config: Mapping[str, Any]) -> LimitsRegistry:
@@ -247,6 +280,12 @@ def _traffic_mix(spec: Any) -> CategoryChoice:
 
 
 def _features(spec: Any) -> tuple[str, ...]:
+    """``observation_features``: a preset name or switches on top of the "onboard" preset."""
+    if isinstance(spec, str):
+        return parse_features(choice("observation_features", spec, tuple(FEATURE_PRESETS)))
+    if not isinstance(spec, Mapping):
+        raise ConfigError("observation_features", f"must be {' or '.join(map(repr, FEATURE_PRESETS))} or a "
+                          f"mapping of feature switches, got {show(spec)}")
     spec = mapping("observation_features", spec, EGO_FEATURES)
     return parse_features({k: boolean(f"observation_features.{k}", v) for k, v in spec.items()})
 

@@ -79,14 +79,32 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     ego +-5 m/s², traffic IDM clipped at +-6 m/s², grade without effect. Both: sizes and IDM
     parameters per category, and nobody rolls backwards.
 
+    **Traffic limits** (``traffic_acceleration_limits``): ``"same"`` (default: the traffic follows
+    ``acceleration_limits``, as before the key existed), ``"stock"`` or ``"realistic"``: the priority
+    traffic and the queue vehicles take this mode whatever the ego's, so the ego's limits can be
+    switched alone. The traffic's braking bound per mode: stock 6 m/s² for every category
+    (``envs.departure.traffic.STOCK_TRAFFIC_ACC_MPS2``, highway-env 1.12.1 ``IDMVehicle.ACC_MAX``);
+    realistic min(b_brake, μ g) on the level major road, b_brake the category's
+    ``brake_decel_mps2`` (:mod:`envs.categories`): cars 8 m/s² (engineering choice, μ-limited ABS stop,
+    above the UN R13-H minimum of 6.43 m/s² for M1), V3 5 m/s² (UN R13 minimum for category N).
+    The random numbers drawn do not depend on either mode: with the traffic's mode fixed, the same seed
+    gives the same traffic whatever the ego's mode as long as the ego does not interact with it.
+
     ``acceleration_model`` (realistic mode): ``"envelope"`` (default; the best audit figures, docs/validation.md),
     ``"gear_spline"`` or ``"eq3"`` (to reproduce the paper); the models: :mod:`envs.accel_limits`.
 
     **Observation space**: ``Box(-5, 5, (n,), float32)``, see :mod:`envs.departure.observation`: the
-    switchable ego features (``observation_features``: speed, applied_acceleration, last_command,
-    grade, category, load, a_max), scene features (route position, vehicle ahead, signal state,
+    switchable ego features, scene features (route position, vehicle ahead, signal state,
     time, manoeuvre, conflict kinds) and the kinematics of the ``vehicles_per_lane`` nearest priority
-    vehicles per major lane. n = 75 with the defaults.
+    vehicles per major lane. n = 74 with the defaults. ``observation_features``: ``"onboard"``
+    (default: what the driver of that vehicle knows: speed, applied_acceleration, last_command,
+    grade, category, load), ``"privileged"`` (onboard + **a_max**, the exact current upper bound,
+    which only the simulator knows; n = 75, the layout of the shipped policies), or a mapping of
+    switches on top of "onboard" (e.g. ``{"a_max": True, "load": False}``). a_max is 5 m/s² (1.0)
+    in every stock-mode step, so a policy trained on it in stock mode sees unseen values under
+    realistic limits; no other entry is constant in one limits mode and varying in the other
+    (tests/envs/test_departure_observation_artefacts.py). Normalizers should floor every entry's
+    variance at :data:`envs.departure.observation.OBS_VARIANCE_FLOOR`.
 
     **Priority traffic** (:mod:`envs.departure.traffic`, :mod:`envs.departure.arrivals`): Poisson
     arrivals of ``traffic_flow_vph`` per direction, categories from ``traffic_mix``, IDM at
@@ -95,12 +113,17 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     in [0.7, 1.5] s, braking with IDM up to its own realistic braking bound. Traffic never crashes
     into traffic (tested over seeded episodes).
 
-    **Reward** (weights ``reward``, defaults in :class:`envs.departure.config.RewardWeights`), per
-    policy step: ``progress`` x Δs / (s_exit - s_start) + ``time`` x Δt + ``jerk`` x Σ j² dt
-    + ``imposed_decel`` x max(0, d_max - ``imposed_decel_threshold_mps2``)
-    + ``arrival`` (once, on arrival) + ``collision`` (once, on crash or red-light violation).
-    d_max: the largest deceleration in the step of a priority vehicle whose binding IDM constraint
-    is the ego.
+    **Reward** (weights ``reward``; defaults, units and reasons in :class:`envs.departure.config.RewardWeights`
+    and docs/envs.md). Every term is per second of simulated time or once per event, so the return of
+    a trajectory does not depend on ``simulation_frequency`` or ``policy_frequency``
+    (:func:`envs.departure.metrics.step_reward`); per policy step: ``progress`` x Δs / (s_exit - s_start)
+    (sums to ``progress`` on arrival) + ``time`` x Δt (the step's simulated seconds) + ``jerk`` x Σ |Δa|
+    (∫ |jerk| dt of the applied ego acceleration, m/s²) + ``imposed_decel`` x the growth of
+    max(0, d_max - ``imposed_decel_threshold_mps2``) (sums to that excess over the episode)
+    + ``hard_braking`` (once, when d_max first exceeds the threshold) + ``arrival`` (once, on arrival)
+    + ``collision`` (once, on crash or red-light violation). d_max: the episode's largest deceleration of
+    a priority vehicle whose binding IDM constraint is the ego. With the defaults a crash returns less
+    than any successful episode (the bound: :class:`~envs.departure.config.RewardWeights`).
 
     **Start state**: ego at rest, category/load from ``ego_category``/``ego_load_kg``, grade from
     ``grade_pct``, manoeuvre from ``manoeuvre``, flow from ``traffic_flow_vph`` (number or
@@ -113,7 +136,8 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     **Info** (every step): ``accel_at_bound`` (last frame: the applied ego acceleration equals the
     upper or lower bound while the command asked for more), ``applied_acceleration_mps2``,
     ``command_acceleration_mps2``, ``a_max_mps2``, ``a_min_mps2``, ``speed_mps``, ``grade_pct``,
-    ``ego_category``, ``ego_load_kg``, ``manoeuvre``, ``acceleration_limits``, ``acceleration_model``,
+    ``ego_category``, ``ego_load_kg``, ``manoeuvre``, ``acceleration_limits``,
+    ``traffic_acceleration_limits`` (resolved: "stock" | "realistic"), ``acceleration_model``,
     ``surface_mu``, ``signal_green``,
     ``lag_s`` (per lane (E, W): time until the next priority vehicle reaches the ego's conflict
     area at its speed; inf if none or no conflict), ``conflict_occupied`` (per lane),
@@ -125,7 +149,14 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     a censored value: check ``cleared``; the evaluation metric ``time_to_clear_s`` is defined in
     :mod:`agents.evaluate`), ``cleared`` (bool),
     ``max_decel_imposed_mps2`` (largest deceleration of a priority vehicle attributable to the
-    ego, positive, 0 if none), ``jerk_rms`` (ego, m/s³, over all frames so far).
+    ego, positive, 0 if none), ``jerk_rms`` (ego, m/s³, over all frames so far); safety
+    (:mod:`envs.departure.metrics`): ``safe_success`` (arrived, no crash, no red-light violation,
+    ``max_decel_imposed_mps2`` <= 3.4 m/s²), ``hard_braking_events`` / ``severe_braking_events``
+    (runs of frames in which the ego imposes a deceleration > 3.4 m/s² / >= 6 m/s²), ``pet_s``
+    (post-encroachment time at the ego's conflict areas, s, after the FHWA SSAM report; inf if no
+    priority vehicle passed before or after the ego), ``committed`` (the ego's front bumper passed
+    0.5 m beyond the stop line), ``accepted_lag_s`` (per lane: ``lag_s`` at that frame; inf before),
+    ``short_lag_accepted`` (some accepted lag < that lane's ``ego_clear_time_s``).
 
     **Config keys**: see :data:`envs.departure.config.DEFAULT_CONFIG` and docs/envs.md. ``set_conditions(**kwargs)``
     changes any key except ``action_type``, ``observation_features``, ``vehicles_per_lane``
@@ -187,8 +218,14 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
 
     @property
     def acceleration_limits(self) -> str:
-        """The mode of the next episode, ``"stock"`` or ``"realistic"``."""
+        """The ego's mode of the next episode, ``"stock"`` or ``"realistic"``."""
         return self._settings.mode
+
+    @property
+    def traffic_acceleration_limits(self) -> str:
+        """The traffic's mode of the next episode (``traffic_acceleration_limits`` resolved), ``"stock"`` or
+        ``"realistic"``."""
+        return self._settings.traffic_mode
 
     @property
     def acceleration_model(self) -> str:
@@ -196,18 +233,34 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
         return self._settings.model
 
     # ---------------------------------------------------------------- episode set-up
-    def _bound(self, name: str, load_kg: float) -> VehicleBound | None:
-        """The bound of a ``name`` vehicle with ``load_kg`` [kg] in this episode (None in stock mode)."""
-        if self._active.mode != "realistic":
+    # traffic limits: the ego's bounds follow ``mode``, the traffic's and the queue's ``traffic_mode``
+    def _bound_under(self, name: str, load_kg: float, mode: str) -> VehicleBound | None:
+        """The bound of a ``name`` vehicle with ``load_kg`` [kg] in this episode under limits ``mode``
+        (None in stock mode)."""
+        if mode != "realistic":
             return None
         return VehicleBound.make(self._registry, CATEGORIES[name], load_kg, self._active.surface_mu)
 
-    def _route_vehicle(self, route: Route, name: str, load_kg: float, grade_pct: float, s_m: float) -> RouteVehicle:
+    def _bound(self, name: str, load_kg: float) -> VehicleBound | None:
+        """The bound of a priority or queue vehicle: under ``traffic_acceleration_limits`` (:meth:`_bound_under`)."""
+        return self._bound_under(name, load_kg, self._active.traffic_mode)
+
+    def _route_vehicle(self, route: Route, name: str, load_kg: float, grade_pct: float, s_m: float,
+                       bound: VehicleBound | None) -> RouteVehicle:
         """A ``name`` vehicle with ``load_kg`` [kg] at route coordinate ``s_m`` [m] on a scene graded ``grade_pct``."""
         cat = CATEGORIES[name]
         return RouteVehicle(route=route, category=cat, cat_index=CATEGORY_INDEX[name], load_kg=load_kg,
-                            bound=self._bound(name, load_kg), grade=route.grade_profile(grade_pct).at,
+                            bound=bound, grade=route.grade_profile(grade_pct).at,
                             areas=conflict_areas(route, cat.length_m, cat.width_m), s_m=s_m)
+
+    def _queue_vehicle(self, route: Route, name: str, load_kg: float, grade_pct: float, s_m: float) -> RouteVehicle:
+        """A queue vehicle (:meth:`_route_vehicle` with the traffic's limits)."""
+        return self._route_vehicle(route, name, load_kg, grade_pct, s_m, self._bound(name, load_kg))
+
+    def _ego_vehicle(self, route: Route, name: str, load_kg: float, grade_pct: float, s_m: float) -> RouteVehicle:
+        """The ego or its probe (:meth:`_route_vehicle` with the ego's limits, ``acceleration_limits``)."""
+        return self._route_vehicle(route, name, load_kg, grade_pct, s_m,
+                                   self._bound_under(name, load_kg, self._active.mode))
 
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
@@ -226,7 +279,7 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
         self.signal = SignalTiming(wait) if st.control == "signal" else None
         self._yellow_done = False
         self.queue, ego_front_m = build_queue(st.queue_length, st.mix, rng, grade, st.traffic_speed_mps,
-                                              self._route_vehicle)
+                                              self._queue_vehicle)
         self.ego = self._place_ego(make_route(manoeuvre), cat, load, grade, ego_front_m)
         self._arrivals = PriorityArrivals(rng, st.mix, st.traffic_speed_mps, self.flow_vph, self._bound,
                                           self._traffic)
@@ -241,9 +294,9 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     def _place_ego(self, route: Route, cat: VehicleCategory, load_kg: float, grade_pct: float,
                    front_m: float) -> RouteVehicle:
         """The ego at rest with its front bumper at ``front_m`` [m]; sets its clearing times from the line."""
-        ego = self._route_vehicle(route, cat.name, load_kg, grade_pct, front_m - 0.5 * cat.length_m)
+        ego = self._ego_vehicle(route, cat.name, load_kg, grade_pct, front_m - 0.5 * cat.length_m)
         ego.update_bounds(STOCK_EGO_ACC_MPS2)
-        at_line = self._route_vehicle(route, cat.name, load_kg, grade_pct, -0.5 * cat.length_m)
+        at_line = self._ego_vehicle(route, cat.name, load_kg, grade_pct, -0.5 * cat.length_m)
         self.ego_clear_time_s = clear_times_s(at_line, lambda v, s: math.inf, STOCK_EGO_ACC_MPS2)
         self._start_front_m = ego.front_m
         #: route coordinate at which the ego enters the major road [m]
@@ -274,7 +327,8 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
 
     def _simulate(self) -> StepTally:
         """The frames of one policy period; stops early once the episode has ended."""
-        tally = StepTally(start_front_m=self._require_ego().front_m)
+        tally = StepTally(start_front_m=self._require_ego().front_m,
+                          episode_max_before_mps2=self.metrics.max_imposed_decel_mps2)
         for _ in range(self.frames_per_step):
             self._simulate_frame(tally)
             if self.metrics.ended:
@@ -285,10 +339,13 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     def _simulate_frame(self, tally: StepTally) -> None:
         """One frame: priority lanes, queue, ego, clock, arrivals, collisions, episode events."""
         stop_line = self._major_stop_line()
+        frame_imposed = 0.0  # safety metrics: the frame's largest imposed deceleration [m/s²]
         for k, lane in enumerate(self.lanes):
             crashes, imposed = lane.step(self.dt_s, self.t_s, self._obstacles(k), stop_line, STOCK_TRAFFIC_ACC_MPS2)
             self.metrics.traffic_crashes += crashes
-            tally.max_imposed_decel_mps2 = max(tally.max_imposed_decel_mps2, imposed)
+            frame_imposed = max(frame_imposed, imposed)
+        tally.max_imposed_decel_mps2 = max(tally.max_imposed_decel_mps2, frame_imposed)
+        self.metrics.record_braking(frame_imposed)
         step_queue(self.queue, self.lanes, self._minor_green(), self._active.traffic_speed_mps, self.dt_s)
         self._ego_frame(tally)
         self.metrics.frames += 1
@@ -338,7 +395,7 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
         return u * ego.a_hi_mps2 if u >= 0.0 else -u * ego.a_lo_mps2
 
     def _ego_frame(self, tally: StepTally) -> None:
-        """Bound and integrate the ego's command; accumulate its jerk."""
+        """Bound and integrate the ego's command; accumulate its jerk and the frame's time."""
         ego = self._require_ego()
         a_prev = ego.a_mps2
         ego.update_bounds(STOCK_EGO_ACC_MPS2)
@@ -348,12 +405,14 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
         self._at_bound = (cmd > ego.a_hi_mps2 + tol and a >= ego.a_hi_mps2 - tol) or (
             cmd < ego.a_lo_mps2 - tol and a <= ego.a_lo_mps2 + tol)
         jerk = (a - a_prev) / self.dt_s
-        tally.jerk_sq_dt += jerk * jerk * self.dt_s
+        tally.accel_variation_mps2 += abs(a - a_prev)  # reward: ∫ |jerk| dt, frequency-independent
+        tally.elapsed_s += self.dt_s
         self.metrics.jerk_sq_sum += jerk * jerk
 
     def _update_events(self) -> None:
-        """Red-light violation, time to clear the junction area, arrival."""
+        """Red-light violation, time to clear the junction area, arrival; PET and the accepted lag."""
         ego, m = self._require_ego(), self.metrics
+        m.record_conflicts(self.t_s, ego, self.lanes, self.ego_clear_time_s)
         if not self._minor_green() and ego.s_m >= self._red_entry_s_m:
             m.red_light_violation = True
         if math.isnan(m.time_to_clear_s) and ego.rear_m >= ego.route.s_clear_m:
@@ -365,7 +424,7 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
         ego = self._require_ego()
         exit_m = ego.route.s_exit_m
         return step_reward(self._active.reward, tally, min(ego.front_m, exit_m) - tally.start_front_m,
-                           exit_m - self._start_front_m, self._active.policy_hz, self.metrics)
+                           exit_m - self._start_front_m, self.metrics)
 
     def _is_terminated(self) -> bool:
         """A crash, a red-light violation or the arrival."""
@@ -415,6 +474,7 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
             "ego_load_kg": float(ego.load_kg),
             "manoeuvre": ego.route.manoeuvre,
             "acceleration_limits": self._active.mode,
+            "traffic_acceleration_limits": self._active.traffic_mode,
             "acceleration_model": self._active.model,
             "surface_mu": float(self._active.surface_mu),
             "signal_green": bool(self._minor_green()),

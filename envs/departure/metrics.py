@@ -1,17 +1,46 @@
-"""Episode metrics and the per-step reward of ``maxaccel/IntersectionDeparture-v0``.
+"""Episode metrics, safety measures and the reward of ``maxaccel/IntersectionDeparture-v0``.
 
 :class:`EpisodeMetrics` holds the running values the info reports (final at the last step);
-:class:`StepTally` what one policy step accumulates over its simulation frames; :func:`step_reward`
-the reward of one policy step (terms in the env docstring).
+:class:`StepTally` what one policy step accumulates over its simulation frames; :class:`PetTracker`
+the post-encroachment time at one conflict area; :func:`step_reward` the reward of one policy step.
+
+**Post-encroachment time (PET)**, after the FHWA Surrogate Safety Assessment Model (Gettman, Pu,
+Sayed, Shelby, *Surrogate Safety Assessment Model and Validation: Final Report*, FHWA-HRT-08-051,
+2008: the time from the moment the first vehicle last occupied a position until the second vehicle
+arrives at that position). Here the position is the ego's
+conflict area with a major lane (:class:`envs.departure.road.ConflictArea`: the lane stretch its
+footprint sweeps). The ego occupies it from the frame its centre reaches ``route_in_m`` until it has
+left: a crossed lane when its centre passes ``route_out_m``, a merge lane when its rear passes the
+end of the junction area (the instants :func:`envs.departure.traffic.clear_times_s` uses). A
+priority vehicle occupies it while its footprint overlaps [``entry_s_m``, ``exit_s_m``]. PET of
+the area: the smallest of (ego entry − last time a priority vehicle occupied the area before it),
+(first time a priority vehicle occupies it after the ego left − ego exit), and 0 if both occupy it
+in the same frame; a priority vehicle that has not arrived by the last step counts with its
+predicted arrival at its current speed (the env's ``lag_s``). The episode's PET is the smallest
+over the ego's conflict areas; ``inf`` if no priority vehicle came before or after the ego (or the
+ego never entered an area). Resolution: one simulation frame.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 from envs.departure.config import RewardWeights
+from envs.departure.road import CROSS
+from envs.departure.traffic import COMMIT_BEYOND_STOP_LINE_M, LaneTraffic, RouteVehicle
+
+#: imposed deceleration above which a braking counts as hard [m/s²]: 3.4 m/s² (11.2 ft/s²), the
+#: deceleration of AASHTO's stopping-sight-distance model, which about 90 % of drivers exceed when
+#: they must stop for an unexpected object (AASHTO, *A Policy on Geometric Design of Highways and
+#: Streets* ("Green Book"), 2018, §3.2.2, after Fambro et al., NCHRP Report 400, 1997)
+HARD_BRAKING_MPS2 = 3.4
+#: imposed deceleration at or above which a braking counts as an emergency [m/s²]: 6 m/s² (0.61 g),
+#: beyond the 4.5 m/s² that most drivers reach for an unexpected object (Green Book 2018 §3.2.2) and
+#: highway-env's IDM clip (``IDMVehicle.ACC_MAX`` = 6 m/s²) — an engineering bound
+SEVERE_BRAKING_MPS2 = 6.0
 
 
 @dataclass
@@ -19,8 +48,43 @@ class StepTally:
     """What one policy step accumulates over its frames."""
 
     start_front_m: float  #: ego front bumper route coordinate at the start of the step [m]
-    jerk_sq_dt: float = 0.0  #: sum over frames of jerk² x dt [m²/s⁵]
+    #: the episode's largest imposed deceleration before this step [m/s²]
+    episode_max_before_mps2: float = 0.0
+    elapsed_s: float = 0.0  #: simulated time of the step's frames [s] (short when the episode ends inside it)
+    accel_variation_mps2: float = 0.0  #: sum over frames of |Δa| of the applied ego acceleration [m/s²]
     max_imposed_decel_mps2: float = 0.0  #: largest deceleration the ego imposed on a priority vehicle [m/s²]
+
+
+@dataclass
+class PetTracker:
+    """Post-encroachment time at one conflict area (module docstring); times are episode times [s]."""
+
+    ego_in_s: float = math.inf  #: frame at which the ego entered the area
+    ego_out_s: float = math.inf  #: frame at which the ego had left the area
+    last_occupied_s: float = -math.inf  #: last frame at which a priority vehicle occupied the area
+    seen_after: bool = False  #: a priority vehicle occupied the area after the ego left
+    pet_s: float = math.inf  #: PET so far (without the prediction of :meth:`value`)
+
+    def update(self, t_s: float, entered: bool, left: bool, occupied: bool) -> None:
+        """One frame at time ``t_s``: the ego has entered / has left the area; a priority vehicle occupies it."""
+        if entered and self.ego_in_s == math.inf:
+            self.ego_in_s = t_s
+            self.pet_s = min(self.pet_s, t_s - self.last_occupied_s)
+        if left and self.ego_out_s == math.inf:
+            self.ego_out_s = t_s
+        if occupied:
+            if self.ego_in_s <= t_s < self.ego_out_s:
+                self.pet_s = 0.0
+            elif self.ego_out_s <= t_s and not self.seen_after:
+                self.pet_s = min(self.pet_s, t_s - self.ego_out_s)
+                self.seen_after = True
+            self.last_occupied_s = t_s
+
+    def value(self, t_s: float, lag_s: float) -> float:
+        """PET [s] at time ``t_s``, with the next priority vehicle ``lag_s`` [s] away predicted in."""
+        if self.ego_out_s <= t_s and not self.seen_after:
+            return min(self.pet_s, t_s + lag_s - self.ego_out_s)
+        return self.pet_s
 
 
 @dataclass
@@ -35,6 +99,15 @@ class EpisodeMetrics:
     jerk_sq_sum: float = 0.0  #: sum over frames of the ego's jerk² [m²/s⁶]
     frames: int = 0  #: simulation frames so far
     traffic_crashes: int = 0  #: overlaps among traffic (priority and queue vehicles)
+    hard_braking_events: int = 0  #: runs of frames with an imposed deceleration > HARD_BRAKING_MPS2
+    severe_braking_events: int = 0  #: runs of frames with an imposed deceleration >= SEVERE_BRAKING_MPS2
+    last_frame_imposed_mps2: float = 0.0  #: imposed deceleration of the last frame [m/s²]
+    #: per major lane (E, W): the lag [s] when the ego committed (None: not yet committed)
+    accepted_lag_s: tuple[float, ...] | None = None
+    #: the ego committed with a lag shorter than its own clearing time on some lane
+    short_lag_accepted: bool = False
+    pet: list[PetTracker] = field(default_factory=lambda: [PetTracker(), PetTracker()])  #: per major lane
+    lags_s: tuple[float, ...] = (math.inf, math.inf)  #: per major lane: the lag of the last frame [s]
 
     @property
     def failed(self) -> bool:
@@ -51,13 +124,55 @@ class EpisodeMetrics:
         """RMS of the ego's jerk over all frames so far [m/s³] (0 before the first frame)."""
         return float(math.sqrt(self.jerk_sq_sum / self.frames)) if self.frames else 0.0
 
+    def record_braking(self, imposed_mps2: float) -> None:
+        """One frame's largest imposed deceleration [m/s²]: counts the onsets of hard and severe braking."""
+        last = self.last_frame_imposed_mps2
+        self.hard_braking_events += int(imposed_mps2 > HARD_BRAKING_MPS2 >= last)
+        self.severe_braking_events += int(imposed_mps2 >= SEVERE_BRAKING_MPS2 > last)
+        self.last_frame_imposed_mps2 = imposed_mps2
+
+    def record_commitment(self, lags_s: tuple[float, ...], clear_times_s: tuple[float, ...]) -> None:
+        """The lags [s] per lane at the frame the ego committed, against its clearing times [s] (once)."""
+        if self.accepted_lag_s is None:
+            self.accepted_lag_s = lags_s
+            self.short_lag_accepted = any(lag < clear for lag, clear in zip(lags_s, clear_times_s, strict=True))
+
+    def record_conflicts(self, t_s: float, ego: RouteVehicle, lanes: Sequence[LaneTraffic],
+                         clear_times_s: tuple[float, ...]) -> None:
+        """One frame at time ``t_s`` [s]: PET at every conflict area of the ``ego``, the lags per lane and,
+        at the frame the ego commits (front bumper past the stop line, as the traffic sees it), the
+        accepted lag against its clearing times ``clear_times_s`` [s] (the env's ``ego_clear_time_s``)."""
+        lags = []
+        for k, area in enumerate(ego.areas):
+            if area is None:
+                lags.append(math.inf)
+                continue
+            lag, occupied, _ = lanes[k].lag_s(area.entry_s_m, area.exit_s_m)
+            out_m = area.route_out_m if area.kind == CROSS else ego.route.s_clear_m + 0.5 * ego.length_m
+            self.pet[k].update(t_s, ego.s_m >= area.route_in_m, ego.s_m >= out_m, occupied)
+            lags.append(lag)
+        self.lags_s = tuple(lags)
+        if ego.front_m >= COMMIT_BEYOND_STOP_LINE_M:
+            self.record_commitment(self.lags_s, clear_times_s)
+
+    def pet_s(self, t_s: float) -> float:
+        """The episode's PET so far [s] (module docstring)."""
+        return min(p.value(t_s, lag) for p, lag in zip(self.pet, self.lags_s, strict=True))
+
+    @property
+    def safe_success(self) -> bool:
+        """Arrived without a crash and without imposing a deceleration above :data:`HARD_BRAKING_MPS2`."""
+        return self.arrived and not self.failed and self.max_imposed_decel_mps2 <= HARD_BRAKING_MPS2
+
     def info(self, t_s: float) -> dict[str, Any]:
         """The info entries of these metrics at episode time ``t_s`` [s]."""
         cleared = not math.isnan(self.time_to_clear_s)
+        committed = self.accepted_lag_s is not None
         return {
             "traffic_crashes": int(self.traffic_crashes),
             "elapsed_s": float(t_s),
             "is_success": bool(self.arrived and not self.crashed),
+            "safe_success": self.safe_success,
             "crashed": bool(self.crashed),
             "red_light_violation": bool(self.red_light_violation),
             "cleared": cleared,
@@ -65,20 +180,33 @@ class EpisodeMetrics:
             # break gymnasium's reset-determinism check); the metric time_to_clear_s is agents.evaluate's
             "clear_or_elapsed_s": float(self.time_to_clear_s if cleared else t_s),
             "max_decel_imposed_mps2": float(self.max_imposed_decel_mps2),
+            "hard_braking_events": int(self.hard_braking_events),
+            "severe_braking_events": int(self.severe_braking_events),
+            "pet_s": float(self.pet_s(t_s)),
+            "committed": committed,
+            "accepted_lag_s": self.accepted_lag_s if committed else (math.inf, math.inf),
+            "short_lag_accepted": bool(self.short_lag_accepted),
             "jerk_rms": self.jerk_rms_mps3,
         }
 
 
-def step_reward(weights: RewardWeights, tally: StepTally, progress_m: float, route_span_m: float, policy_hz: int,
+def step_reward(weights: RewardWeights, tally: StepTally, progress_m: float, route_span_m: float,
                 metrics: EpisodeMetrics) -> float:
-    """The reward of one policy step.
+    """The reward of one policy step: every term per second of simulated time or once per event.
 
     ``progress_m``: the distance [m] the ego's front bumper drove this step (up to the exit);
-    ``route_span_m``: from its start to the exit [m]; ``policy_hz``: policy frequency [Hz]."""
+    ``route_span_m``: from its start to the exit [m]. The terms (weights: :class:`RewardWeights`):
+    progress (sums to ``progress`` on arrival), time (× the step's simulated seconds), jerk (× Σ |Δa|
+    = ∫ |jerk| dt, in m/s²), imposed braking (as the episode's largest imposed deceleration grows
+    past the threshold: sums to ``imposed_decel`` × (d_max − threshold)⁺ over the episode, and
+    ``hard_braking`` once when it first exceeds the threshold), arrival and collision (once)."""
     w = weights
+    thr = w.imposed_decel_threshold_mps2
+    before, now = tally.episode_max_before_mps2, metrics.max_imposed_decel_mps2
     reward = w.progress * progress_m / route_span_m
-    reward += w.time / policy_hz + w.jerk * tally.jerk_sq_dt
-    reward += w.imposed_decel * max(0.0, tally.max_imposed_decel_mps2 - w.imposed_decel_threshold_mps2)
+    reward += w.time * tally.elapsed_s + w.jerk * tally.accel_variation_mps2
+    reward += w.imposed_decel * (max(0.0, now - thr) - max(0.0, before - thr))
+    reward += w.hard_braking * float(now > thr >= before)
     if metrics.failed:
         reward += w.collision
     elif metrics.arrived:

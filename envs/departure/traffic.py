@@ -10,9 +10,11 @@ driving order (index 0 is the most downstream vehicle; nobody overtakes). Per si
    IDM interaction term of the most constraining candidate wins (``a = min`` over candidates).
 2. A driver reacts to a minor-road actor only ``reaction_time_s`` after that actor committed
    (front bumper past the minor stop line), drawn per vehicle from :data:`REACTION_TIME_RANGE_S`.
-3. Bounds of :mod:`envs.bounds` (realistic mode): a <= a_max(v, grade, load) of the category and
-   a >= -(min(b_brake, mu g cos a) + g sin a); in stock mode highway-env's IDM clip +-6 m/s²
-   (``IDMVehicle.ACC_MAX``). Never below zero speed.
+3. Bounds of :mod:`envs.bounds` in the traffic's limits mode (config ``traffic_acceleration_limits``,
+   :func:`traffic_mode`; by default the ego's ``acceleration_limits``). Realistic: a <= a_max(v, grade,
+   load) of the category and a >= -(min(b_brake, mu g cos a) + g sin a), on the level major road
+   -min(b_brake, mu g), b_brake the category's ``brake_decel_mps2`` (:mod:`envs.categories`). Stock: highway-env's IDM
+   clip +-:data:`STOCK_TRAFFIC_ACC_MPS2` (``IDMVehicle.ACC_MAX``). Never below zero speed.
 
 Route vehicles (:class:`RouteVehicle`) follow a fixed :class:`envs.departure.road.Route`: the ego
 and the minor-road queue ahead of it (:mod:`envs.departure.queue`). :func:`collisions` tests every
@@ -57,8 +59,14 @@ from envs.departure.road import (
 #: take to stop?", Transportation Human Factors 2(3): ~0.7 s for expected, ~1.25 s for unexpected,
 #: ~1.5 s for surprise events
 REACTION_TIME_RANGE_S = (0.7, 1.5)
-#: highway-env 1.12.1 IDMVehicle.ACC_MAX [m/s²]: the stock-mode traffic clip
+#: stock-mode traffic bound, braking and acceleration alike [m/s²]: highway-env's value, highway-env
+#: 1.12.1 ``IDMVehicle.ACC_MAX`` (vehicle/behavior.py), the clip of its IDM traffic
 STOCK_TRAFFIC_ACC_MPS2 = 6.0
+# The realistic-mode braking bound has one constant per category, its brake capability
+# ``VehicleCategory.brake_decel_mps2`` in envs/categories.py (sources there), applied as -min(b_brake, mu g)
+# on the level major road: cars (V1, V2) 8 m/s², an engineering choice (mu-limited ABS stop on dry asphalt,
+# above the UN R13-H service-brake minimum of 6.43 m/s² for M1); V3 5 m/s², the UN R13 service-brake
+# minimum for category N.
 #: route coordinate of the front bumper beyond the stop line at which a minor actor counts as
 #: committed to the junction [m] — ESTIMATE (a visible creep past the line)
 COMMIT_BEYOND_STOP_LINE_M = 0.5

@@ -102,3 +102,16 @@ def test_train_resume_and_evaluate(tmp_path):
 def test_evaluate_bad_model_is_one_line():
     proc = maxaccel("evaluate", "--model", "shipped:no-such-policy")
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_observation_normalization_floors_every_variance(tmp_path):
+    from agents.train import _vec_envs
+    from envs.departure.observation import OBS_VARIANCE_FLOOR
+
+    cfg = load_train_config(REPO / "configs" / "train" / "departure_ppo_stock.yaml")
+    env, eval_env = _vec_envs(cfg, 0, tmp_path)
+    try:
+        assert env.epsilon == eval_env.epsilon == OBS_VARIANCE_FLOOR
+    finally:
+        env.close()
+        eval_env.close()

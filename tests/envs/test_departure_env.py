@@ -164,7 +164,7 @@ def test_discrete_levels_and_no_roll_back_uphill():
 def test_observation_features_switch_changes_size():
     full = make().observation_space.shape[0]
     reduced = make(observation_features={"category": False, "load": False, "a_max": False})
-    assert reduced.observation_space.shape[0] == full - 5
+    assert reduced.observation_space.shape[0] == full - 4  # a_max (privileged) is off by default
     obs, _ = reduced.reset(seed=0)
     assert reduced.observation_space.contains(obs)
 

@@ -1,0 +1,61 @@
+"""The experiment's two contrasts: everyone's limits switched together, the ego's alone (``eval.traffic_limits``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from agents.experiment import condition_kwargs, eval_plan
+from agents.experiment_config import load_experiment
+from dynamics.errors import ConfigError
+
+REPO = Path(__file__).resolve().parents[2]
+EXPERIMENT = REPO / "configs" / "experiments" / "departure_limits.yaml"
+
+
+def _experiment(tmp_path: Path, **eval_keys) -> Path:
+    path = tmp_path / "e.yaml"
+    path.write_text(yaml.safe_dump({
+        "name": "unit", "train": {"stock": str(REPO / "configs/train/departure_ppo_stock.yaml")}, "seeds": [0, 1],
+        "eval": {"limits": ["stock", "realistic"], "conditions": {"flat": {"grade_pct": 0.0}}, **eval_keys},
+        "baselines": ["physics_aware"], "runs_dir": str(tmp_path / "runs"),
+    }))
+    return path
+
+
+def test_the_shipped_experiment_keeps_its_evaluations():
+    """Default contrast only: no env kwargs carry the new key, every file keeps its name."""
+    exp = load_experiment(EXPERIMENT)
+    assert exp.eval_traffic_limits == ("same",)
+    for _, _, kwargs, _, _, out in eval_plan(exp):
+        assert "traffic_acceleration_limits" not in kwargs["config"]
+        assert "__traffic-" not in Path(out).name
+
+
+def test_both_contrasts_plan_the_ego_alone_next_to_everyone_together(tmp_path):
+    same = eval_plan(load_experiment(_experiment(tmp_path)))
+    both = eval_plan(load_experiment(_experiment(tmp_path, traffic_limits=["same", "realistic"])))
+    assert len(same) == (2 + 1) * 2 and len(both) == 2 * len(same)
+    assert both[:len(same)] == same  # the "same" cells: unchanged jobs, kwargs and file names
+    for _, _, kwargs, _, _, out in both[len(same):]:
+        config = kwargs["config"]
+        assert config["traffic_acceleration_limits"] == "realistic" and config["grade_pct"] == 0.0
+        assert Path(out).name.endswith(f"__flat__{config['acceleration_limits']}__traffic-realistic.json")
+    assert {j[2]["config"]["acceleration_limits"] for j in both[len(same):]} == {"stock", "realistic"}
+
+
+def test_condition_kwargs_fix_the_traffic_or_leave_it_to_follow_the_ego():
+    base = {"config": {"grade_pct": [-4, 8]}}
+    assert condition_kwargs(base, "stock", {}) == {"config": {"grade_pct": [-4, 8], "acceleration_limits": "stock"}}
+    fixed = condition_kwargs(base, "stock", {}, "realistic")["config"]
+    assert fixed == {"grade_pct": [-4, 8], "acceleration_limits": "stock", "traffic_acceleration_limits": "realistic"}
+    assert base == {"config": {"grade_pct": [-4, 8]}}
+
+
+@pytest.mark.parametrize("bad", [[], ["magic"], "same", ["same", "same"], [None]])
+def test_a_bad_traffic_limits_list_names_the_field(tmp_path, bad):
+    with pytest.raises(ConfigError) as err:
+        load_experiment(_experiment(tmp_path, traffic_limits=bad))
+    assert err.value.field == "eval.traffic_limits"

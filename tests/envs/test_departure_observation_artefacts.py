@@ -1,0 +1,185 @@
+"""Issue 15, item 1: the departure observation without artefacts.
+
+* the default "onboard" observation leaves out the privileged a_max; "privileged" is the shipped layout;
+* over the training distribution of every shipped training config, no entry is constant in one limits
+  mode and varying in the other, except the privileged a_max (off by default);
+* a normalizer flooring the variance at OBS_VARIANCE_FLOOR maps no unseen value onto the clip;
+* the shipped stock policy's onboard entries stay inside its normalization statistics under realistic limits.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+from dynamics.errors import ConfigError
+from dynamics.files import load_yaml
+from envs.departure import IntersectionDepartureEnv
+from envs.departure.observation import (
+    EGO_FEATURES,
+    FEATURE_PRESETS,
+    OBS_VARIANCE_FLOOR,
+    observation_names,
+    observation_size,
+)
+
+REPO = Path(__file__).resolve().parents[2]
+TRAIN_CONFIGS = sorted((REPO / "configs" / "train").glob("departure_*.yaml"))
+MODES = ("stock", "realistic")
+PRIVILEGED_NAMES = observation_names(FEATURE_PRESETS["privileged"], 3)
+#: SB3 VecNormalize's default clip_obs (the shipped policies' too)
+CLIP_OBS = 10.0
+
+Actor = Callable[[IntersectionDepartureEnv, NDArray[np.float32]], Any]
+
+
+def random_actor(env: IntersectionDepartureEnv, obs: NDArray[np.float32]) -> Any:
+    """Uniform-random actions from the env's seeded action space."""
+    return env.action_space.sample()
+
+
+def rollouts(config: dict[str, Any], seeds: range, actor: Actor = random_actor,
+             max_steps: int = 60) -> NDArray[np.float32]:
+    """Every observation (resets included) of one episode per seed, at most ``max_steps`` steps each."""
+    env = IntersectionDepartureEnv(config=config)
+    env.action_space.seed(seeds.start)
+    out = []
+    for seed in seeds:
+        obs, _ = env.reset(seed=seed)
+        out.append(obs)
+        for _ in range(max_steps):
+            obs, _, terminated, truncated, _ = env.step(actor(env, obs))
+            out.append(obs)
+            if terminated or truncated:
+                break
+    return np.asarray(out)
+
+
+def train_config(path: Path) -> dict[str, Any]:
+    """The env config of a ``configs/train`` file."""
+    return dict(load_yaml(path, str(path))["env_kwargs"]["config"])
+
+
+def test_onboard_is_the_default_and_privileged_adds_a_max_to_the_shipped_layout():
+    default = IntersectionDepartureEnv()
+    assert default.config["observation_features"] == "onboard"
+    assert default._settings.features == FEATURE_PRESETS["onboard"]
+    assert not any(EGO_FEATURES[f].privileged for f in FEATURE_PRESETS["onboard"])
+    assert [f for f, spec in EGO_FEATURES.items() if spec.privileged] == ["a_max"]
+    assert default.observation_space.shape == (74,)
+    privileged = IntersectionDepartureEnv(config={"observation_features": "privileged"})
+    assert privileged.observation_space.shape == (75,) == (len(PRIVILEGED_NAMES),)
+    # switches sit on top of "onboard": a_max only when asked for
+    assert IntersectionDepartureEnv(config={"observation_features": {"speed": False}}).observation_space.shape == (73,)
+    assert IntersectionDepartureEnv(config={"observation_features": {"a_max": True}})._settings.features == \
+        FEATURE_PRESETS["privileged"]
+    assert observation_size(FEATURE_PRESETS["onboard"], 3) == len(observation_names(FEATURE_PRESETS["onboard"], 3))
+
+
+def test_onboard_observation_is_the_privileged_one_without_a_max():
+    config = {"ego_category": {"V1": 0.4, "V2": 0.3, "V3": 0.3}, "ego_load_kg": "random", "grade_pct": [-4.0, 8.0]}
+    onboard = rollouts(config, range(3))
+    privileged = rollouts({**config, "observation_features": "privileged"}, range(3))
+    np.testing.assert_array_equal(onboard, np.delete(privileged, PRIVILEGED_NAMES.index("a_max"), axis=1))
+
+
+@pytest.mark.parametrize(("value", "problem"), [
+    ("full", "is not one of ['onboard', 'privileged']"),
+    (3, "must be 'onboard' or 'privileged' or a mapping"),
+    ({"a_max": "yes"}, ""),
+])
+def test_bad_observation_features_name_the_key(value, problem):
+    with pytest.raises(ConfigError) as err:
+        IntersectionDepartureEnv(config={"observation_features": value})
+    assert str(err.value).startswith("observation_features") and problem in str(err.value)
+
+
+@pytest.mark.parametrize("path", TRAIN_CONFIGS, ids=lambda p: p.stem)
+def test_no_entry_is_constant_in_one_limits_mode_and_varying_in_the_other(path):
+    """Over the config's training distribution (40 seeds, random actions) in both limits modes: every
+    entry varies in both, or is constant in both with the same value (fixed by the config); the one
+    exception is the privileged a_max, constant 1.0 in stock mode and off in the default observation."""
+    config = {**train_config(path), "observation_features": "privileged"}
+    obs = {mode: rollouts({**config, "acceleration_limits": mode}, range(40)) for mode in MODES}
+    varies = {mode: np.ptp(obs[mode], axis=0) > 0.0 for mode in MODES}
+    mode_dependent = [n for n, s, r in zip(PRIVILEGED_NAMES, varies["stock"], varies["realistic"], strict=True)
+                      if s != r]
+    assert mode_dependent == ["a_max"]
+    a_max = PRIVILEGED_NAMES.index("a_max")
+    assert set(obs["stock"][:, a_max].tolist()) == {1.0}
+    constant = ~varies["stock"] & ~varies["realistic"]
+    np.testing.assert_array_equal(obs["stock"][0, constant], obs["realistic"][0, constant])
+    assert "a_max" not in observation_names(FEATURE_PRESETS["onboard"], 3)
+
+
+def _normalizer(train_obs: NDArray[np.float32], epsilon: float) -> Any:
+    """An SB3 VecNormalize whose running statistics have seen ``train_obs``, frozen."""
+    from stable_baselines3.common.running_mean_std import RunningMeanStd
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    vec = VecNormalize(DummyVecEnv([lambda: IntersectionDepartureEnv(config={"observation_features": "privileged"})]),
+                       norm_obs=True, norm_reward=False, epsilon=epsilon, training=False)
+    vec.obs_rms = RunningMeanStd(shape=train_obs.shape[1:])
+    vec.obs_rms.update(train_obs.astype(np.float64))
+    return vec
+
+
+def test_variance_floor_maps_no_unseen_value_onto_the_clip():
+    """Statistics of the stock training distribution (straight, stop sign), then scenes it never saw:
+    realistic limits (a_max), a signal, left and right turns, another grade and category. With SB3's
+    default epsilon 1e-8 the entries constant in training hit the clip; floored at OBS_VARIANCE_FLOOR
+    none comes closer than half of it."""
+    config = {**train_config(REPO / "configs" / "train" / "departure_ppo_stock.yaml"),
+              "observation_features": "privileged"}
+    train = rollouts(config, range(40))
+    unseen = np.concatenate([
+        rollouts({**config, "acceleration_limits": "realistic"}, range(100, 110)),
+        rollouts({**config, "control": "signal", "manoeuvre": "random", "queue_length": 2}, range(200, 220)),
+        rollouts({**config, "ego_category": "V3", "ego_load_kg": 24000.0, "grade_pct": 10.0,
+                  "acceleration_limits": "realistic"}, range(300, 310)),
+    ])
+    constant = np.ptp(train, axis=0) == 0.0
+    assert {PRIVILEGED_NAMES[i] for i in np.flatnonzero(constant)} >= {"a_max", "signal_variant", "manoeuvre_left"}
+    stock_default = np.abs(_normalizer(train, 1e-8).normalize_obs(unseen))
+    assert (stock_default[:, constant] >= CLIP_OBS).any(axis=0).sum() >= 10  # the artefact: many entries clip
+    floored = np.abs(_normalizer(train, OBS_VARIANCE_FLOOR).normalize_obs(unseen))
+    assert floored[:, constant].max() <= CLIP_OBS / 2 + 1e-6
+    # unseen values of constant entries are never more than one unit away (the floor's premise)
+    assert np.abs(unseen[:, constant] - train[0, constant]).max() <= 1.0
+
+
+def test_shipped_stock_policy_onboard_entries_stay_inside_its_statistics_under_realistic_limits():
+    """The shipped stock-ppo acting on its training distribution, in stock and in realistic mode. Only
+    a_max leaves its normalization statistics under realistic limits (clipped at every step; within
+    half the clip with the variance floor); every onboard entry goes beyond the clip no more often than
+    on the policy's own training distribution (its rare tails: a truck as third vehicle, ~1 % of steps)."""
+    from agents.policies import load_policy
+
+    policy = load_policy("shipped:stock-ppo")
+    stats = policy.normalization
+    assert stats is not None and stats.obs_mean is not None and stats.obs_var is not None
+    config = dict(policy.meta["config"]["env_kwargs"]["config"])
+    assert config["observation_features"] == "privileged"  # the metadata pin of the 75-entry layout
+    a_max = PRIVILEGED_NAMES.index("a_max")
+
+    def z(obs: NDArray[np.float32], epsilon: float) -> NDArray[np.float64]:
+        return np.abs((obs - stats.obs_mean) / np.sqrt(stats.obs_var + epsilon))
+
+    def actor(env: IntersectionDepartureEnv, obs: NDArray[np.float32]) -> Any:
+        return policy(obs)
+
+    share_beyond_clip = {}
+    for mode in MODES:
+        obs = rollouts({**config, "acceleration_limits": mode}, range(1000, 1040), actor)
+        onboard = np.delete(z(obs, stats.epsilon), a_max, axis=1)
+        share_beyond_clip[mode] = float((onboard >= stats.clip_obs).any(axis=1).mean())
+        if mode == "realistic":
+            assert (z(obs, stats.epsilon)[:, a_max] >= stats.clip_obs).all()
+            assert z(obs, OBS_VARIANCE_FLOOR)[:, a_max].max() <= stats.clip_obs / 2
+    assert share_beyond_clip["realistic"] <= share_beyond_clip["stock"] + 0.01
+    assert share_beyond_clip["stock"] <= 0.02
