@@ -18,7 +18,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
-from agents.experiment_config import ExperimentConfig
+from agents.experiment_config import ExperimentConfig, eval_cell_name
 from dynamics.errors import ConfigError
 from dynamics.files import load_json
 
@@ -72,12 +72,6 @@ def condition_kwargs(base_kwargs: dict[str, Any], limits: str, overrides: dict[s
     if traffic_limits != "same":
         config["traffic_acceleration_limits"] = traffic_limits
     return {**base_kwargs, "config": config}
-
-
-def eval_cell_name(cond: str, limits: str, traffic_limits: str = "same") -> str:
-    """The file-name part of one evaluation cell: ``COND__LIMITS``, plus ``__traffic-MODE`` when the traffic's
-    limits are fixed (so the "same" cells keep the names of the experiment before ``eval.traffic_limits``)."""
-    return f"{cond}__{limits}" + ("" if traffic_limits == "same" else f"__traffic-{traffic_limits}")
 
 
 def eval_job(policy: str, env_id: str, env_kwargs: dict[str, Any], seeds: Sequence[int], episodes: int,

@@ -154,3 +154,9 @@ def load_experiment(path: str | Path) -> ExperimentConfig:
         runs_dir=_path(data.get("runs_dir", f"runs/experiments/{name}"), "runs_dir"),
         results_dir=_path(data.get("results_dir", "docs/results"), "results_dir"),
     )
+
+
+def eval_cell_name(cond: str, limits: str, traffic_limits: str = "same") -> str:
+    """The file-name part of one evaluation cell: ``COND__LIMITS``, plus ``__traffic-MODE`` when the traffic's
+    limits are fixed (so the "same" cells keep the names of the experiment before ``eval.traffic_limits``)."""
+    return f"{cond}__{limits}" + ("" if traffic_limits == "same" else f"__traffic-{traffic_limits}")

@@ -10,7 +10,7 @@ import datetime
 from pathlib import Path
 from typing import Any
 
-from agents.experiment_config import ExperimentConfig
+from agents.experiment_config import ExperimentConfig, eval_cell_name
 from agents.stats import Interval, iqm_interval, relative_pct
 from dynamics.errors import ConfigError
 from dynamics.files import load_json
@@ -19,7 +19,15 @@ from dynamics.files import load_json
 REFERENCE_BASELINE = "physics_aware"
 #: the metrics of :mod:`agents.evaluate` aggregated over seeds, in report column order
 METRICS = ("success_rate", "collision_rate", "time_to_clear_s", "max_decel_imposed_mps2", "jerk_rms",
-           "pct_steps_at_bound")
+           "pct_steps_at_bound", "safe_success_rate", "hard_braking_rate")
+
+
+def eval_columns(exp: ExperimentConfig) -> list[tuple[str, str, str]]:
+    """(column key, eval limits, traffic limits) of every evaluation column: ``stock`` / ``realistic``
+    (everyone's limits switched together) and, for a fixed traffic mode, ``realistic, traffic stock``
+    (the ego's limits alone)."""
+    return [(lim if traffic == "same" else f"{lim}, traffic {traffic}", lim, traffic)
+            for traffic in exp.eval_traffic_limits for lim in exp.eval_limits]
 
 
 def _summary(path: Path) -> dict[str, Any]:
@@ -39,14 +47,14 @@ def collect(exp: ExperimentConfig) -> dict[str, Any]:
     not read) into {policy label: {condition: {limits: [summary per seed]}}}."""
     ev = exp.runs_dir / "eval"
     out: dict[str, Any] = {}
-    cells = [(label, f"{label}__seed{seed}", cond, lim) for label in exp.train for seed in exp.seeds
-             for cond in exp.conditions for lim in exp.eval_limits]
-    cells += [(f"baseline-{b}", f"baseline-{b}", cond, lim) for b in exp.baselines for cond in exp.conditions
-              for lim in exp.eval_limits]
-    for label, stem, cond, lim in cells:
-        path = ev / f"{stem}__{cond}__{lim}.json"
-        if path.is_file():
-            out.setdefault(label, {}).setdefault(cond, {}).setdefault(lim, []).append(_summary(path))
+    stems = [(label, f"{label}__seed{seed}") for label in exp.train for seed in exp.seeds]
+    stems += [(f"baseline-{b}", f"baseline-{b}") for b in exp.baselines]
+    for label, stem in stems:
+        for cond in exp.conditions:
+            for key, lim, traffic in eval_columns(exp):
+                path = ev / f"{stem}__{eval_cell_name(cond, lim, traffic)}.json"
+                if path.is_file():
+                    out.setdefault(label, {}).setdefault(cond, {}).setdefault(key, []).append(_summary(path))
     return out
 
 
@@ -93,12 +101,13 @@ def write_report(exp: ExperimentConfig) -> Path:
         "[95 % percentile-bootstrap CI]; baselines are deterministic rules, one value.",
         "",
         "| policy (trained under) | condition | eval limits | success [%] | collisions [%] | time to clear [s] "
-        "| imposed decel [m/s²] | jerk RMS [m/s³] | steps at bound [%] | success vs physics-aware [%] |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| imposed decel [m/s²] | jerk RMS [m/s³] | steps at bound [%] | success vs physics-aware [%] "
+        "| safe success [%] | hard braking [%] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for label in sorted(agg, key=lambda s: (s.startswith("baseline"), s)):
         for cond in exp.conditions:
-            for lim in exp.eval_limits:
+            for lim, _, _ in eval_columns(exp):
                 cell = agg[label].get(cond, {}).get(lim)
                 if cell is None:
                     continue
@@ -110,7 +119,8 @@ def write_report(exp: ExperimentConfig) -> Path:
                     f"| {label} | {cond} | {lim} | {_cell_text(cell, 'success_rate', True)} | "
                     f"{_cell_text(cell, 'collision_rate', True)} | {_cell_text(cell, 'time_to_clear_s', False)} | "
                     f"{_cell_text(cell, 'max_decel_imposed_mps2', False)} | {_cell_text(cell, 'jerk_rms', False)} | "
-                    f"{_cell_text(cell, 'pct_steps_at_bound', False)} | {'-' if rel is None else f'{rel:+.1f}'} |"
+                    f"{_cell_text(cell, 'pct_steps_at_bound', False)} | {'-' if rel is None else f'{rel:+.1f}'} | "
+                    f"{_cell_text(cell, 'safe_success_rate', True)} | {_cell_text(cell, 'hard_braking_rate', True)} |"
                 )
     md = exp.results_dir / f"{exp.name}.md"
     md.write_text("\n".join(lines) + "\n\n![success and collision rates](" + f"{exp.name}.png)\n")
@@ -129,9 +139,10 @@ def plot_rates(agg: dict[str, Any], exp: ExperimentConfig, out: Path) -> None:
     labels = [lbl for lbl in sorted(agg) if not lbl.startswith("baseline")] + [
         lbl for lbl in sorted(agg) if lbl.startswith("baseline")]
     conds = list(exp.conditions)
-    fig, axes = plt.subplots(len(exp.eval_limits), 2, figsize=(13, 3.6 * len(exp.eval_limits)), squeeze=False)
+    columns = [key for key, _, _ in eval_columns(exp)]
+    fig, axes = plt.subplots(len(columns), 2, figsize=(13, 3.6 * len(columns)), squeeze=False)
     width = 0.8 / max(len(labels), 1)
-    for row, lim in enumerate(exp.eval_limits):
+    for row, lim in enumerate(columns):
         for col, metric in enumerate(("success_rate", "collision_rate")):
             ax = axes[row, col]
             for k, label in enumerate(labels):

@@ -59,3 +59,20 @@ def test_a_bad_traffic_limits_list_names_the_field(tmp_path, bad):
     with pytest.raises(ConfigError) as err:
         load_experiment(_experiment(tmp_path, traffic_limits=bad))
     assert err.value.field == "eval.traffic_limits"
+
+
+def test_the_report_reads_the_ego_alone_cells_as_their_own_columns(tmp_path):
+    import json
+
+    from agents.experiment_report import collect, eval_columns
+
+    exp = load_experiment(_experiment(tmp_path, traffic_limits=["same", "realistic"]))
+    assert [key for key, _, _ in eval_columns(exp)] == ["stock", "realistic", "stock, traffic realistic",
+                                                        "realistic, traffic realistic"]
+    for _, _, _, _, _, out in eval_plan(exp):
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+        Path(out).write_text(json.dumps({"success_rate": 0.5, "episodes": 1}))
+    data = collect(exp)
+    assert set(data["stock"]["flat"]) == {"stock", "realistic", "stock, traffic realistic",
+                                          "realistic, traffic realistic"}
+    assert len(data["stock"]["flat"]["stock, traffic realistic"]) == 2  # both training seeds
