@@ -1,4 +1,4 @@
-"""``maxaccel evaluate``: success, collisions, time to clear, imposed deceleration, jerk, bound share.
+"""``maxaccel evaluate``: efficiency (safe success, success, time to clear) and safety (collisions, hard braking, PET).
 
 The summary is :func:`agents.evaluate.evaluate_policy`; the metrics are defined in :mod:`agents.evaluate`.
 """
