@@ -100,16 +100,19 @@ def evaluate_stage(episodes: int) -> list[dict[str, Any]]:
 
 
 def print_comparison(rows: list[dict[str, Any]]) -> None:
-    """Success, collisions and time to clear of every demo cell."""
+    """Efficiency (safe success, success, time to clear) and safety (collisions, hard braking imposed on
+    the priority traffic) of every demo cell."""
     from agents.evaluate import format_value
 
-    header = f"{'condition':<24} {'limits':<10} {'policy':<26} {'success':>8} {'collisions':>10} {'clear [s]':>9}"
+    header = (f"{'condition':<24} {'limits':<10} {'policy':<26} {'safe succ.':>10} {'success':>8} {'clear [s]':>9} "
+              f"{'collisions':>10} {'hard brake':>10}")
     print(header)
     print("-" * len(header))
     for r in rows:
         clear = format_value(r["time_to_clear_s"], "{:.1f}")
-        print(f"{r['condition']:<24} {r['limits']:<10} {r['policy']:<26} {r['success_rate']:>8.0%} "
-              f"{r['collision_rate']:>10.0%} {clear:>9}")
+        safe, hard = (format_value(r[k], "{:.0%}") for k in ("safe_success_rate", "hard_braking_rate"))
+        print(f"{r['condition']:<24} {r['limits']:<10} {r['policy']:<26} {safe:>10} {r['success_rate']:>8.0%} "
+              f"{clear:>9} {r['collision_rate']:>10.0%} {hard:>10}")
 
 
 def plot_comparison(rows: list[dict[str, Any]], out: Path) -> None:

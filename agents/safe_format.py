@@ -218,6 +218,7 @@ class NormalizationStats:
             vec.obs_rms.mean, vec.obs_rms.var = self.obs_mean.copy(), self.obs_var.copy()
             vec.obs_rms.count = self.obs_count
         vec.ret_rms.mean, vec.ret_rms.var, vec.ret_rms.count = self.ret_mean, self.ret_var, self.ret_count
+        vec.epsilon = self.epsilon  # a resumed run keeps the variance floor it was trained with
 
 
 # ---- weights files ------------------------------------------------------------------------------

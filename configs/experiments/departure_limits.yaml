@@ -1,6 +1,9 @@
 # The central experiment of maxaccel: train under stock and realistic limits, evaluate
 # every policy and the baselines under both, on the test conditions below.
-# Reproduce: maxaccel experiment --config configs/experiments/departure_limits.yaml
+# Run: maxaccel experiment --config configs/experiments/departure_limits.yaml. The published
+# docs/results/departure_limits.* came from the configs of commit 0496317 (Eq. 3 limits, the observation
+# with the exact a_max, whose artefact withdrew their interpretation: docs/results/README.md); today's
+# training configs use the envs' defaults (envelope limits, onboard observation).
 name: departure_limits
 train:
   stock: configs/train/departure_ppo_stock.yaml

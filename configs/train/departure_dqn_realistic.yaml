@@ -2,7 +2,7 @@
 # Reproduce: maxaccel train --config configs/train/departure_dqn_realistic.yaml --seed S
 env_id: maxaccel/IntersectionDeparture-v0
 env_kwargs:
-  config: {acceleration_limits: realistic, acceleration_model: eq3, observation_features: privileged, action_type: discrete, grade_pct: [-4.0, 8.0],
+  config: {acceleration_limits: realistic, action_type: discrete, grade_pct: [-4.0, 8.0],
            ego_category: {V1: 0.4, V2: 0.3, V3: 0.3}, ego_load_kg: random}
 algo: dqn
 policy: MlpPolicy

@@ -5,8 +5,6 @@ env_id: maxaccel/IntersectionDeparture-v0
 env_kwargs:
   config:
     acceleration_limits: realistic
-    acceleration_model: eq3   # the model the published docs/results were produced with (the envs default to envelope)
-    observation_features: privileged   # their observation, with the exact a_max (the default is "onboard")
     action_type: continuous
     grade_pct: [-4.0, 8.0]
     ego_category: {V1: 0.4, V2: 0.3, V3: 0.3}

@@ -115,3 +115,20 @@ def test_observation_normalization_floors_every_variance(tmp_path):
     finally:
         env.close()
         eval_env.close()
+
+
+def test_a_resumed_run_keeps_the_variance_floor_it_was_trained_with():
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    import envs  # noqa: F401
+    from agents.safe_format import NormalizationStats
+
+    def make():
+        return DummyVecEnv([lambda: gym.make("maxaccel/IntersectionDeparture-v0")])
+
+    old = VecNormalize(make(), norm_obs=True, norm_reward=False, epsilon=1e-8)
+    stats = NormalizationStats.from_vec_normalize(old, "checkpoint")
+    new = VecNormalize(make(), norm_obs=True, norm_reward=False, epsilon=0.04)
+    stats.apply_to(new, "checkpoint")
+    assert new.epsilon == 1e-8

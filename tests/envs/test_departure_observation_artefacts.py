@@ -117,6 +117,16 @@ def test_no_entry_is_constant_in_one_limits_mode_and_varying_in_the_other(path):
     assert "a_max" not in observation_names(FEATURE_PRESETS["onboard"], 3)
 
 
+@pytest.mark.parametrize("path", TRAIN_CONFIGS, ids=lambda p: p.stem)
+def test_every_shipped_training_config_observes_nothing_constant_in_one_mode_only(path):
+    """The config's own observation (onboard unless it says otherwise): no entry varies in one limits
+    mode and is constant in the other over its training distribution (40 seeds, random actions)."""
+    config = train_config(path)
+    obs = {mode: rollouts({**config, "acceleration_limits": mode}, range(40)) for mode in MODES}
+    varies = {mode: np.ptp(obs[mode], axis=0) > 0.0 for mode in MODES}
+    assert not np.any(varies["stock"] != varies["realistic"])
+
+
 def _normalizer(train_obs: NDArray[np.float32], epsilon: float) -> Any:
     """An SB3 VecNormalize whose running statistics have seen ``train_obs``, frozen."""
     from stable_baselines3.common.running_mean_std import RunningMeanStd
