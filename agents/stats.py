@@ -65,7 +65,8 @@ def quantile_interval(values: Sequence[float], q: float, confidence: float = 0.9
     The CI is [x_(r), x_(s)] of the sorted values, r and s from the α/2 and 1 − α/2 quantiles of
     Binomial(n, q), so that it covers the true quantile with at least ``confidence`` whatever the
     distribution (Conover, *Practical Nonparametric Statistics*, 3rd ed., 1999, §3.2); an end beyond
-    the sample is clipped to it (then the interval is narrower than that guarantee)."""
+    the sample is NaN: the sample is too small to bound the quantile on that side (for the 5th
+    percentile the lower end needs n >= 72)."""
     data = np.sort(np.asarray([v for v in values if v is not None and np.isfinite(v)], dtype=float))
     n = int(data.size)
     if n == 0:
@@ -73,5 +74,6 @@ def quantile_interval(values: Sequence[float], q: float, confidence: float = 0.9
     alpha = 1.0 - confidence
     low_index = int(stats.binom.ppf(alpha / 2, n, q)) - 1
     high_index = int(stats.binom.ppf(1.0 - alpha / 2, n, q))
-    return Interval(float(np.quantile(data, q)), float(data[max(low_index, 0)]), float(data[min(high_index, n - 1)]),
-                    n)
+    low = float(data[low_index]) if low_index >= 0 else float("nan")
+    high = float(data[high_index]) if high_index < n else float("nan")
+    return Interval(float(np.quantile(data, q)), low, high, n)

@@ -89,3 +89,14 @@ def test_evaluate_policy_reports_the_safety_metrics_of_the_departure_env():
     assert s["safe_success_rate"] <= s["success_rate"]
     assert s["pet_episodes"] == sum(e["pet_s"] is not None and not math.isnan(e["pet_s"]) for e in per)
     assert s["hard_braking_rate"] > 0.0  # full throttle forces braking: the metric is exercised
+
+
+def test_a_quantile_interval_the_sample_cannot_bound_is_missing_on_that_side():
+    import math
+
+    from agents.stats import quantile_interval
+
+    small = quantile_interval(list(range(20)), 0.05)
+    assert math.isnan(small.low) and small.high <= 19
+    large = quantile_interval(list(range(200)), 0.05)
+    assert 0 <= large.low <= large.estimate <= large.high
