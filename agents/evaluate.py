@@ -254,7 +254,9 @@ def resolve_actor(spec: str, env_id: str | None, env_kwargs: Mapping[str, Any] |
 
     ``baseline:NAME`` is a rule of :mod:`agents.baselines` (default env: the departure env with its
     default config); ``shipped:NAME``, a run folder or a model file is a trained policy (default env:
-    its training env id and kwargs). ``env_id`` / ``env_kwargs`` replace the defaults.
+    its training env id and kwargs). ``env_kwargs`` given for a trained policy on its own env id are
+    merged over its training kwargs (their ``config`` key by key), so a partial config changes only
+    what it names; on another env id, and for a baseline, they replace the defaults.
     ``allow_pickle`` lets an SB3 zip and pickle load (:mod:`agents.legacy`; they can run code).
     """
     from agents.baselines import BASELINE_PREFIX, ENV_ID, make_baseline
@@ -264,7 +266,14 @@ def resolve_actor(spec: str, env_id: str | None, env_kwargs: Mapping[str, Any] |
         kwargs = dict(env_kwargs or {})
         return make_baseline(spec[len(BASELINE_PREFIX):], kwargs.get("config")), env_id or ENV_ID, kwargs
     policy = load_policy(spec, allow_pickle=allow_pickle)
-    kwargs = dict(env_kwargs) if env_kwargs is not None else policy.files.env_kwargs
+    trained = dict(policy.files.env_kwargs)
+    if env_kwargs is None:
+        kwargs = trained
+    elif env_id in (None, policy.files.env_id):
+        config = {**dict(trained.get("config") or {}), **dict(env_kwargs.get("config") or {})}
+        kwargs = {**trained, **dict(env_kwargs), "config": config}
+    else:
+        kwargs = dict(env_kwargs)
     return policy, env_id or policy.files.env_id, kwargs
 
 

@@ -20,8 +20,8 @@ SEEDS_MAX = 1000
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model", required=True, help="shipped:NAME, a run folder, a model .zip or baseline:NAME")
     parser.add_argument("--env-config", type=Path, default=None,
-                        help="YAML with env_kwargs (and optionally env_id); default: the policy's training ones "
-                        "(a baseline's: the departure env's defaults)")
+                        help="YAML with env_kwargs (and optionally env_id), merged over a policy's training config "
+                        "(a baseline's default: the departure env's defaults)")
     parser.add_argument("--episodes", type=int, default=100, help="episodes per evaluation seed")
     parser.add_argument("--seeds", type=int, nargs="+", default=[1000], help="evaluation seeds (s → s, s+1, …)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")

@@ -64,3 +64,15 @@ def test_the_three_commands_report_identical_numbers_for_the_same_episodes(basel
     assert metrics <= set(from_experiment) and from_experiment["episodes"] == EPISODES
     assert {m: from_baselines[m] for m in metrics} == {m: from_evaluate[m] for m in metrics}
     assert {m: from_evaluate[m] for m in metrics} == {m: from_experiment[m] for m in metrics}
+
+
+def test_a_partial_env_config_is_merged_over_the_policys_training_config():
+    from agents.evaluate import resolve_actor
+
+    _, env_id, kwargs = resolve_actor("shipped:stock-ppo", None, {"config": {"grade_pct": 6.0, "ego_category": "V3"}})
+    _, _, trained = resolve_actor("shipped:stock-ppo", None, None)
+    assert env_id == "maxaccel/IntersectionDeparture-v0"
+    assert kwargs["config"] == {**trained["config"], "grade_pct": 6.0, "ego_category": "V3"}
+    assert kwargs["config"]["observation_features"] == "privileged"  # kept from training: the spaces still fit
+    _, other_id, replaced = resolve_actor("shipped:stock-ppo", "maxaccel/Intersection-v0", {"config": {}})
+    assert other_id == "maxaccel/Intersection-v0" and replaced == {"config": {}}
