@@ -129,7 +129,7 @@ def _clamp(x: float, lo: float, hi: float) -> float:
 class ScalarSpline:
     """a_max(v, slope) [m/s²] of one vehicle with a fixed load, gear_spline basis, on Python floats."""
 
-    __slots__ = ("_lim", "_load", "_v_lo", "_v_hi", "_s_lo", "_s_hi", "_cache")
+    __slots__ = ("_lim", "_load", "_v_lo", "_v_hi", "_s_lo", "_s_hi", "_has_slope", "_cache")
 
     def __init__(self, limits: AccelerationLimits, load_kg: float) -> None:
         assert limits.spline is not None
@@ -138,6 +138,7 @@ class ScalarSpline:
         self._load = _clamp(load_kg, *limits.domain("load_kg")) if "load_kg" in names else None
         self._v_lo, self._v_hi = limits.domain("v_mps")
         self._s_lo, self._s_hi = limits.domain("slope_deg")
+        self._has_slope = math.isfinite(self._s_lo)
         self._cache: dict[float | None, tuple[tuple[float, ...], tuple[tuple[float, ...], ...]]] = {}
 
     def _pieces(self, slope_deg: float | None) -> tuple[tuple[float, ...], tuple[tuple[float, ...], ...]]:
@@ -159,8 +160,7 @@ class ScalarSpline:
 
     def __call__(self, v_mps: float, slope_deg: float) -> float:
         """a_max [m/s²] at speed ``v_mps`` [m/s] and ``slope_deg`` [deg], both clamped to the domain."""
-        has_slope = math.isfinite(self._s_lo)
-        breaks, coefs = self._pieces(_clamp(slope_deg, self._s_lo, self._s_hi) if has_slope else None)
+        breaks, coefs = self._pieces(_clamp(slope_deg, self._s_lo, self._s_hi) if self._has_slope else None)
         v = _clamp(v_mps, self._v_lo, self._v_hi)
         i = min(max(bisect.bisect_right(breaks, v) - 1, 0), len(coefs) - 1)
         u = v - breaks[i]
@@ -357,13 +357,8 @@ class LimitsRegistry:
         if basis != expected:
             raise ConfigError(field, f"{origin} has basis {show(basis)}, but acceleration_model "
                                      f"{show(self.model)} needs basis {show(expected)}")
-        if basis == "power":
+        if basis == "power":  # spline and table values lie between their nodes', range-checked by load_limits
             check_plausible(lim, field, origin)
-        else:  # spline and table: bounded by construction (a_max between their nodes' values)
-            try:
-                check_a_max_range(lim, origin)
-            except ConfigError as err:
-                raise ConfigError(field, f"{origin}: {err.problem}") from None
         return lim
 
     def evaluator(self, key: str, load_kg: float, surface_mu: float = 1.0) -> Evaluator:

@@ -7,9 +7,10 @@ from typing import Any
 from highway_env.envs.highway_env import HighwayEnvFast
 
 from envs.highway_config import HIGHWAY_SCHEMA
-from envs.limits_env import MaxAccelEnvMixin
+from envs.limits_env import MaxAccelEnvMixin, with_limits_spec
 
 
+@with_limits_spec
 class MaxAccelHighwayFastEnv(MaxAccelEnvMixin, HighwayEnvFast):
     """Multi-lane highway driving with realistic acceleration limits, categories and grade.
 
@@ -40,17 +41,6 @@ class MaxAccelHighwayFastEnv(MaxAccelEnvMixin, HighwayEnvFast):
     **Config keys** (in addition to highway-env's): ``acceleration_limits``, ``traffic_acceleration_limits``,
     ``acceleration_model``, ``limits_files``, ``ego``, ``traffic_mix``, ``grade``, ``surface_mu``,
     ``ego_initial_speed_mps`` [m/s]; see :mod:`envs.limits_env`. Change them between episodes with ``set_limits``.
-
-    ``traffic_acceleration_limits``: ``"same"`` (default: as ``acceleration_limits``), ``"stock"`` or
-    ``"realistic"``: the traffic's limits apart from the ego's; braking bounds: :mod:`envs.limits_env`.
-
-    ``acceleration_model`` (realistic mode): ``"envelope"`` (default; the best audit figures, docs/validation.md),
-    ``"gear_spline"`` or ``"eq3"`` (to reproduce the paper); the models: :mod:`envs.accel_limits`.
-
-    **Info**: highway-env's keys plus ``acceleration_limits``, ``traffic_acceleration_limits`` (resolved),
-    ``acceleration_model``, ``surface_mu``,
-    ``raw_command_mps2``, ``applied_acceleration_mps2``, ``a_max_mps2``, ``grade_pct``, ``ego_category``,
-    ``ego_load_kg``.
 
     **Version history**: v0 (maxaccel 0.1.0) first release, based on highway-env 1.12.1.
     """

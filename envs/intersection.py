@@ -9,7 +9,7 @@ from highway_env.envs.intersection_env import ConnectedLaneIntersectionEnv
 
 from envs.bounded_vehicle import BoundedIDMVehicle, BoundedLinearVehicle
 from envs.highway_config import INTERSECTION_SCHEMA
-from envs.limits_env import MaxAccelEnvMixin
+from envs.limits_env import MaxAccelEnvMixin, with_limits_spec
 
 
 class IntersectionIDMVehicle(BoundedIDMVehicle):
@@ -27,6 +27,7 @@ class IntersectionLinearVehicle(BoundedLinearVehicle):
     """Linear traffic of the intersection env (own class for the same reason as above)."""
 
 
+@with_limits_spec
 class MaxAccelIntersectionEnv(MaxAccelEnvMixin, ConnectedLaneIntersectionEnv):
     """Unprotected left turn at a four-way junction, with realistic acceleration limits and grade.
 
@@ -61,17 +62,6 @@ class MaxAccelIntersectionEnv(MaxAccelEnvMixin, ConnectedLaneIntersectionEnv):
     "stock"), ``traffic_acceleration_limits``, ``acceleration_model``, ``limits_files``, ``ego``, ``traffic_mix``,
     ``grade``, ``surface_mu``; see :mod:`envs.limits_env` and docs/envs.md. Change them between episodes with
     ``set_limits``.
-
-    ``traffic_acceleration_limits``: ``"same"`` (default: as ``acceleration_limits``), ``"stock"`` or
-    ``"realistic"``: the traffic's limits apart from the ego's; braking bounds: :mod:`envs.limits_env`.
-
-    ``acceleration_model`` (realistic mode): ``"envelope"`` (default; the best audit figures, docs/validation.md),
-    ``"gear_spline"`` or ``"eq3"`` (to reproduce the paper); the models: :mod:`envs.accel_limits`.
-
-    **Info**: highway-env's keys plus ``acceleration_limits``, ``traffic_acceleration_limits`` (resolved),
-    ``acceleration_model``, ``surface_mu``,
-    ``raw_command_mps2``, ``applied_acceleration_mps2``, ``a_max_mps2``, ``grade_pct``, ``ego_category``,
-    ``ego_load_kg``.
 
     **Version history**: v0 (maxaccel 0.1.0) first release, based on highway-env 1.12.1.
     """

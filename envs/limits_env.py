@@ -56,6 +56,28 @@ from envs.grade import GradeSpec, draw_grade_overlay
 from envs.highway_config import HighwayConfigSchema
 
 #: the maxaccel config keys of the highway-env family (parsed by :class:`_Parsed` and the traffic check)
+#: the part of every highway-env family env's spec sheet (class docstring) that the mixin defines,
+#: appended by :func:`with_limits_spec`
+LIMITS_SPEC = """
+    ``traffic_acceleration_limits``: ``"same"`` (default: as ``acceleration_limits``), ``"stock"`` or
+    ``"realistic"``: the traffic's limits apart from the ego's; braking bounds: :mod:`envs.limits_env`.
+
+    ``acceleration_model`` (realistic mode): ``"envelope"`` (default; the best audit figures, docs/validation.md),
+    ``"gear_spline"`` or ``"eq3"`` (to reproduce the paper); the models: :mod:`envs.accel_limits`.
+
+    **Info**: highway-env's keys plus ``acceleration_limits``, ``traffic_acceleration_limits`` (resolved),
+    ``acceleration_model``, ``surface_mu``, ``raw_command_mps2``, ``applied_acceleration_mps2``,
+    ``a_max_mps2``, ``grade_pct``, ``ego_category``, ``ego_load_kg``.
+"""
+
+
+def with_limits_spec(cls: type) -> type:
+    """Class decorator: put :data:`LIMITS_SPEC` into the env's spec sheet, before its version history."""
+    head, marker, tail = (cls.__doc__ or "").partition("    **Version history**")
+    cls.__doc__ = head.rstrip() + "\n" + LIMITS_SPEC + ("\n" + marker + tail if marker else "")
+    return cls
+
+
 MAXACCEL_KEYS = ("acceleration_limits", "traffic_acceleration_limits", "acceleration_model", "limits_files", "ego",
                  "traffic_mix", "grade", "surface_mu", "other_vehicles_type")
 
