@@ -67,16 +67,6 @@ def limits_stage() -> None:
             print(f"{cat}, {slope:4.1f}°, {load:7.0f} kg, {model:9s}" + "  ".join(f"{x:9.2f}" for x in a))
 
 
-def _env_config(spec: str, config: dict[str, Any]) -> dict[str, Any]:
-    """The env config of a demo cell: a policy's training config (a baseline's: the defaults) with ``config``."""
-    from agents.baselines import BASELINE_PREFIX
-    from agents.policies import resolve_policy
-
-    if spec.startswith(BASELINE_PREFIX):
-        return config
-    return {**resolve_policy(spec).env_kwargs.get("config", {}), **config}
-
-
 def evaluate_stage(episodes: int) -> list[dict[str, Any]]:
     """Every shipped policy and baseline under stock and realistic limits on every demo condition."""
     from agents.baselines import BASELINE_PREFIX, ENV_ID
@@ -92,9 +82,8 @@ def evaluate_stage(episodes: int) -> list[dict[str, Any]]:
     for cond, overrides in CONDITIONS.items():
         for limits in ("stock", "realistic"):
             config = {"acceleration_limits": limits, "action_type": "continuous", **overrides}
-            for spec in specs:
-                kwargs = {"config": _env_config(spec, config)}
-                summary = evaluate_policy(spec, ENV_ID, kwargs, seeds=[EVAL_SEED], episodes=episodes)
+            for spec in specs:  # a policy's training config, with ``config`` merged over it (resolve_actor)
+                summary = evaluate_policy(spec, ENV_ID, {"config": config}, seeds=[EVAL_SEED], episodes=episodes)
                 rows.append({"condition": cond, "limits": limits, **summary})
     return rows
 
@@ -151,8 +140,7 @@ def gif_stage(out: Path) -> None:
 
     spec = "shipped:realistic-ppo" if "realistic-ppo" in shipped_names() else BASELINE_PREFIX + "physics_aware"
     config = {"acceleration_limits": "realistic", "action_type": "continuous", **CONDITIONS["loaded V3, +6 % upgrade"]}
-    kwargs = {"config": _env_config(spec, config)}
-    actor, _, _ = resolve_actor(spec, ENV_ID, kwargs)
+    actor, _, kwargs = resolve_actor(spec, ENV_ID, {"config": config})  # merged over a policy's training config
     env = make_env(ENV_ID, {**kwargs, "render_mode": "rgb_array"})
     obs, info = env.reset(seed=EVAL_SEED)
     frames: list[Any] = [env.render()]

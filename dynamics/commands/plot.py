@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from dynamics.errors import ConfigError
+from dynamics.limits import MODELS as limits_models
 
 HELP = "draw the paper's Figs. 2-8 (traction, a(v) per surface/slope/load, fitted surfaces) as PNGs"
 
@@ -43,7 +44,9 @@ SURFACES = ("dry_asphalt", "wet_asphalt", "snow", "ice")
 SLOPES_DEG = (-6.0, -3.0, 0.0, 3.0, 6.0, 10.0)
 #: additional loads of Fig. 5 as fractions of the vehicle's payload (the sweep grid's 5 loads)
 LOAD_FRACTIONS = (0.0, 0.25, 0.5, 0.75, 1.0)
-MODELS = {"eq3": "", "gear_spline": "_gear_spline"}
+#: the fitted models whose surfaces Figs. 6-8 draw, with the file-name suffix of their packaged files
+#: (dynamics.limits.MODELS; the envelope is a table, not a fitted surface)
+MODELS = {model: limits_models[model][1] for model in ("eq3", "gear_spline")}
 
 
 @dataclass(frozen=True)
@@ -167,7 +170,7 @@ def make_figures(figures: Sequence[str], out_dir: Path, *, conn: sqlite3.Connect
                 panels, f"Fig. {fig_no} — maximal acceleration during the full-throttle speed-up vs {what} "
                 f"({source})")
         else:
-            figure = plots.figure_limit_surfaces(_surface_panels(fig_no, suffix, conn), _surface_title(fig_no, model),
+            figure = plots.figure_limit_surfaces(_surface_panels(fig_no, model, conn), _surface_title(fig_no, model),
                                                  style=style)
         if suffix and fig_no in ("6", "7", "8"):
             out = out.with_name(out.stem + suffix + out.suffix)
@@ -240,19 +243,12 @@ def _db_samples(conn: sqlite3.Connection | None, category: str, surface: str, *,
     return v, (slope if axis == "slope_deg" else load), a
 
 
-def _surface_panels(fig_no: str, suffix: str, conn: sqlite3.Connection | None) -> list[Any]:
-    from dynamics.limits import load_limits
+def _surface_panels(fig_no: str, model: str, conn: sqlite3.Connection | None) -> list[Any]:
+    from dynamics.limits import load_limits, packaged_name
     from dynamics.plots.paper import SurfacePanel
 
     def limits(category: str) -> Any:
-        if not suffix:
-            return load_limits(category)
-        from importlib import resources
-
-        from dynamics.limits import PACKAGED_FILES
-
-        name = PACKAGED_FILES[category].replace(".json", f"{suffix}.json")
-        return load_limits(str(resources.files("dynamics.data").joinpath(name)))
+        return load_limits(packaged_name(category, model))
 
     if fig_no == "8":
         panels = []
