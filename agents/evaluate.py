@@ -79,6 +79,7 @@ import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -187,15 +188,36 @@ def make_env(env_id: str, env_kwargs: Mapping[str, Any]) -> Any:
     return gym.make(check_env_id(env_id, "env_id"), **check_env_kwargs(env_kwargs, "env_kwargs"))
 
 
-def run_episodes(actor: Actor, env_id: str, env_kwargs: Mapping[str, Any], seeds: Sequence[int], episodes: int,
-                 progress: bool = False) -> list[EpisodeResult]:
-    """``episodes`` episodes for each evaluation seed (seed ``s`` → resets ``s, s + 1, …``) on one env.
+#: sub-envs of a batched evaluation (:func:`run_episodes_batched`): the vector env's speed is flat above ~64
+EVAL_BATCH = 64
 
-    An actor with a ``check_env(env)`` method (a trained policy) checks the env's spaces first.
+
+def batchable(actor: Actor, env_id: str) -> bool:
+    """Whether ``actor`` can be evaluated on ``env_id`` in a batch: the actor acts on a batch of observations
+    without per-episode state (its class sets ``batched = True``: the trained policies) and the id has a vector
+    entry point (``maxaccel/IntersectionDeparture-v0``)."""
+    import gymnasium as gym
+
+    import envs  # noqa: F401  (registers the ids)
+
+    return bool(getattr(actor, "batched", False)) and gym.spec(env_id).vector_entry_point is not None
+
+
+def run_episodes(actor: Actor, env_id: str, env_kwargs: Mapping[str, Any], seeds: Sequence[int], episodes: int,
+                 progress: bool = False, batch: int | None = None) -> list[EpisodeResult]:
+    """``episodes`` episodes for each evaluation seed (seed ``s`` → resets ``s, s + 1, …``), in that order.
+
+    ``batch`` sub-envs step at once (:func:`run_episodes_batched`); default :data:`EVAL_BATCH` where
+    :func:`batchable`, else 1: one env, one episode after the other. An actor with a ``check_env(env)``
+    method (a trained policy) checks the env's spaces first.
     """
     from tqdm import tqdm
 
     episode_seeds = [int(s) + i for s in seeds for i in range(episodes)]
+    if batch is None:
+        batch = EVAL_BATCH if batchable(actor, env_id) else 1
+    if batch > 1:
+        return run_episodes_batched(actor, env_id, env_kwargs, episode_seeds, batch, progress)
     env = make_env(env_id, env_kwargs)
     try:
         check = getattr(actor, "check_env", None)
@@ -203,6 +225,74 @@ def run_episodes(actor: Actor, env_id: str, env_kwargs: Mapping[str, Any], seeds
             check(env)
         return [run_episode(env, actor, seed)
                 for seed in tqdm(episode_seeds, desc="episodes", unit="ep", disable=not progress)]
+    finally:
+        env.close()
+
+
+def run_episodes_batched(actor: Actor, env_id: str, env_kwargs: Mapping[str, Any], episode_seeds: Sequence[int],
+                         batch: int = EVAL_BATCH, progress: bool = False) -> list[EpisodeResult]:
+    """The episodes reset with ``episode_seeds``, on ``batch`` sub-envs of the id's vector env at once; results in
+    the order of ``episode_seeds``, each the :class:`EpisodeResult` that :func:`run_episode` gives.
+
+    Sub-env j runs episode j first; whenever a sub-env's episode ends, it is reset (Gymnasium's
+    ``reset_mask`` option) with the seed of the next episode not yet started, so every episode starts from
+    ``reset(seed=its seed)`` as on the single env. The actor is called on the batch of observations (one
+    forward pass per step): the actions equal the single env's up to float32 rounding of a batched matrix
+    product, so an episode's values can differ from the one-at-a-time run's in their last digits
+    (tests/agents/test_evaluate_batched.py measures how often an outcome differs).
+    """
+    import gymnasium as gym
+    from tqdm import tqdm
+
+    from agents.env_ids import check_env_id, check_env_kwargs
+    from dynamics.errors import ConfigError
+
+    if not episode_seeds:
+        return []
+    if not batchable(actor, env_id):
+        raise ConfigError("batch", f"{env_id} with this actor runs one episode at a time (batch 1)")
+    n = min(int(batch), len(episode_seeds))
+    env: Any = gym.make_vec(check_env_id(env_id, "env_id"), num_envs=n, vectorization_mode="vector_entry_point",
+                       **check_env_kwargs(env_kwargs, "env_kwargs"))
+    try:
+        check = getattr(actor, "check_env", None)
+        if callable(check):
+            check(SimpleNamespace(observation_space=env.single_observation_space,
+                                  action_space=env.single_action_space))
+        results: list[EpisodeResult | None] = [None] * len(episode_seeds)
+        slot = np.arange(n)  # the episode each sub-env runs; -1: none left to start
+        next_episode = n
+        episode_return, steps, at_bound = np.zeros(n), np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+        obs, infos = env.reset(seed=[int(episode_seeds[j]) for j in range(n)])
+        with tqdm(total=len(episode_seeds), desc="episodes", unit="ep", disable=not progress) as bar:
+            while (slot >= 0).any():
+                obs, reward, terminated, truncated, infos = env.step(actor(obs, infos))
+                done = terminated | truncated
+                final = infos.get("final_info", {})
+                bound_now = np.where(done, final.get("accel_at_bound", False), infos["accel_at_bound"])
+                episode_return += reward
+                steps += 1
+                at_bound += bound_now.astype(np.int64)
+                ended = np.nonzero(done & (slot >= 0))[0]
+                if not ended.size:
+                    continue
+                mask = np.zeros(n, dtype=bool)
+                seeds: list[int | None] = [None] * n
+                for i in ended:
+                    info = {k: v[i] for k, v in final.items() if not k.startswith("_")}
+                    results[slot[i]] = _episode_result(int(episode_seeds[slot[i]]), info, bool(truncated[i]),
+                                                       int(steps[i]), int(at_bound[i]), float(episode_return[i]))
+                    episode_return[i], steps[i], at_bound[i] = 0.0, 0, 0
+                    if next_episode < len(episode_seeds):
+                        slot[i], seeds[i], mask[i] = next_episode, int(episode_seeds[next_episode]), True
+                        next_episode += 1
+                    else:
+                        slot[i] = -1
+                bar.update(int(ended.size))
+                if mask.any():
+                    obs, infos = env.reset(seed=seeds, options={"reset_mask": mask})
+        assert all(r is not None for r in results)
+        return [r for r in results if r is not None]
     finally:
         env.close()
 
@@ -316,11 +406,12 @@ def resolve_actor(spec: str, env_id: str | None, env_kwargs: Mapping[str, Any] |
 
 def evaluate_policy(spec: str, env_id: str | None = None, env_kwargs: Mapping[str, Any] | None = None,
                     seeds: Sequence[int] | None = None, episodes: int = 100, progress: bool = False,
-                    per_episode: bool = False, allow_pickle: bool = False) -> dict[str, Any]:
+                    per_episode: bool = False, allow_pickle: bool = False, batch: int | None = None) -> dict[str, Any]:
     """Summary of ``spec`` (see :func:`resolve_actor`) on seeded episodes, with what was evaluated.
 
     Keys: the metrics of :func:`summarize`, ``policy``, ``env_id``, ``env_kwargs``, ``seeds``,
     ``episodes_per_seed`` and, with ``per_episode``, ``per_episode`` (one :class:`EpisodeResult` dict each).
+    ``batch``: sub-envs stepped at once (:func:`run_episodes`' default: batched where the actor and env allow).
     ``seeds`` default: the first seed of the ad-hoc evaluation block
     (:data:`envs.departure.splits.AD_HOC_EVAL_SEEDS`), which neither training nor a benchmark split uses.
     """
@@ -328,7 +419,7 @@ def evaluate_policy(spec: str, env_id: str | None = None, env_kwargs: Mapping[st
 
     seeds = [AD_HOC_EVAL_SEEDS.start] if seeds is None else seeds
     actor, env_id, kwargs = resolve_actor(spec, env_id, env_kwargs, allow_pickle)
-    results = run_episodes(actor, env_id, kwargs, seeds, episodes, progress)
+    results = run_episodes(actor, env_id, kwargs, seeds, episodes, progress, batch)
     out = {**summarize(results), "policy": spec, "env_id": env_id, "env_kwargs": kwargs, "seeds": list(seeds),
            "episodes_per_seed": episodes}
     if per_episode:

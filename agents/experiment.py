@@ -86,7 +86,8 @@ def eval_job(policy: str, env_id: str, env_kwargs: dict[str, Any], seeds: Sequen
              out_file: str, allow_pickle: bool = False) -> str:
     """Evaluate a policy spec (run folder, or ``baseline:NAME``) and write its summary JSON with its per-episode
     results (the report's bootstrap resamples them); skipped if the file exists with ``per_episode``, re-run if
-    it has none."""
+    it has none. A trained policy runs its episodes batched (:func:`agents.evaluate.run_episodes`) with torch
+    at one thread."""
     from agents.evaluate import evaluate_policy, to_json
 
     out = Path(out_file)
@@ -94,6 +95,12 @@ def eval_job(policy: str, env_id: str, env_kwargs: dict[str, Any], seeds: Sequen
         done = load_json(out, "evaluation file")
         if isinstance(done, dict) and isinstance(done.get("per_episode"), list):
             return str(out)
+    from agents.baselines import BASELINE_PREFIX
+
+    if not policy.startswith(BASELINE_PREFIX):
+        import torch
+
+        torch.set_num_threads(1)  # jobs run side by side, one per core (as training runs)
     summary = evaluate_policy(policy, env_id, env_kwargs, seeds=seeds, episodes=episodes, per_episode=True,
                               allow_pickle=allow_pickle)
     out.parent.mkdir(parents=True, exist_ok=True)

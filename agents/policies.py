@@ -143,6 +143,10 @@ class LoadedPolicy:
     unchanged.
     """
 
+    #: acts on a batch of observations (one row each) and keeps no per-episode state
+    #: (:func:`agents.evaluate.batchable`)
+    batched = True
+
     def __init__(self, files: PolicyFiles, policy: Any, normalization: NormalizationStats | None,
                  observation_space: Any, action_space: Any) -> None:
         from envs.departure.observation import OBS_VARIANCE_FLOOR

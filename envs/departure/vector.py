@@ -11,6 +11,8 @@ given the same config, seeds and actions.
   draws), and seeds its stream of training episode seeds as the single env's ``reset(seed=s + i)`` does;
   every later episode of sub-env i (an auto-reset, or ``reset()`` without a seed) takes the next seed of
   that stream. A sub-env's trajectory does not depend on the batch size or on its neighbours.
+  ``reset(seed=[...], options={"reset_mask": mask})`` resets only the masked sub-envs (Gymnasium's idiom;
+  the batched evaluation runs each seeded episode this way, ``agents.evaluate.run_episodes_batched``).
 * **Auto-reset**: ``gymnasium.vector.AutoresetMode.SAME_STEP`` (the SB3 convention): the step that ends
   an episode (terminated or truncated) resets that sub-env at once and returns the new episode's first
   observation; the last observation is ``infos["final_obs"][i]`` and the last step's info
@@ -126,7 +128,13 @@ class DepartureVectorEnv(VectorEnv):  # type: ignore[misc]
     def reset(self, *, seed: int | Sequence[int | None] | None = None,
               options: dict[str, Any] | None = None) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Reset every sub-env: ``seed`` s gives sub-env i the episode seed s + i, a list one per sub-env, None the
-        next seeds of their streams. Returns the observations (num_envs, n) and the infos."""
+        next seeds of their streams. Returns the observations (num_envs, n) and the infos.
+
+        ``options={"reset_mask": mask}`` (Gymnasium's ``SyncVectorEnv`` idiom; a bool array of shape
+        (num_envs,)) resets only the sub-envs where ``mask`` is true, each with its entry of ``seed`` (a list),
+        and leaves the others' episodes running; ``episode_seed`` is then masked to the reset ones. No other
+        option is accepted."""
+        mask = self._reset_mask(options)
         seeds: Sequence[int | None]
         if seed is None or isinstance(seed, int | np.integer):
             seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
@@ -135,11 +143,29 @@ class DepartureVectorEnv(VectorEnv):  # type: ignore[misc]
             if len(seeds) != self.num_envs:
                 raise ValueError(f"{len(seeds)} seeds for {self.num_envs} sub-envs")
         for i, s in enumerate(seeds):
-            self._reset_one(i, s)
+            if mask[i]:
+                self._reset_one(i, s)
         self._started = True
         infos = self._full_infos() if self.info_mode == "full" else {}
-        infos["episode_seed"], infos["_episode_seed"] = self._episode_seeds.copy(), self._all_true
+        infos["episode_seed"], infos["_episode_seed"] = self._episode_seeds.copy(), mask
         return self._core.obs.copy(), infos
+
+    def _reset_mask(self, options: dict[str, Any] | None) -> NDArray[np.bool_]:
+        """The sub-envs a reset resets: all, or ``options["reset_mask"]`` (checked; the first reset resets all)."""
+        if not options:
+            return self._all_true
+        unknown = sorted(set(options) - {"reset_mask"})
+        if unknown:
+            raise ConfigError(f"options.{unknown[0]}", "is not a reset option of the departure vector env "
+                              "(reset_mask)")
+        mask = options["reset_mask"]
+        if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
+            raise ConfigError("options.reset_mask", f"must be a bool numpy array of shape ({self.num_envs},)")
+        if not self._started and not mask.all():
+            raise ConfigError("options.reset_mask", "the first reset must reset every sub-env")
+        if not mask.any():
+            raise ConfigError("options.reset_mask", "must be true for at least one sub-env")
+        return mask.copy()
 
     def _reset_one(self, i: int, seed: int | None) -> None:
         """A new episode of sub-env ``i`` from ``seed`` (None: the next seed of its stream)."""

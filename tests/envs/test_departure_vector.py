@@ -211,3 +211,32 @@ def test_make_vec_and_the_env_checkers():
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
     sb3_check_env(gym.make(ENV_ID).unwrapped, warn=True)
+
+
+def test_reset_mask_resets_only_the_masked_sub_envs():
+    """Gymnasium's ``reset_mask`` option: the masked sub-envs start the seeded episode the single env starts, the
+    others keep theirs; a bad mask or an unknown option is refused naming it."""
+    config = _config("standard", "realistic")
+    vec = DepartureVectorEnv(3, config)
+    vec.reset(seed=[11, 12, 13])
+    throttle = np.full((3, 1), 0.2, np.float32)
+    for _ in range(2):
+        obs_before, *_ = vec.step(throttle)
+    mask = np.array([False, True, False])
+    obs, infos = vec.reset(seed=[None, 99, None], options={"reset_mask": mask})
+    single = gym.make(ENV_ID, config=config)
+    obs_single, _ = single.reset(seed=99)
+    assert np.array_equal(obs[1], obs_single)
+    assert np.array_equal(obs[[0, 2]], obs_before[[0, 2]])
+    assert infos["episode_seed"][1] == 99 and infos["_episode_seed"].tolist() == [False, True, False]
+    # the reset sub-env then steps as the single env
+    obs, *_ = vec.step(throttle)
+    obs_single, *_ = single.step(throttle[1])
+    assert np.array_equal(obs[1], obs_single)
+    for options, field in (({"reset_mask": [True, False, True]}, "options.reset_mask"),
+                           ({"reset_mask": np.zeros(3, bool)}, "options.reset_mask"),
+                           ({"mask": mask}, "options.mask")):
+        with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
+            vec.reset(seed=[None, 1, None], options=options)
+    with pytest.raises(ConfigError, match="first reset must reset every sub-env"):
+        DepartureVectorEnv(3, config).reset(options={"reset_mask": mask})
