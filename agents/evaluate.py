@@ -34,6 +34,9 @@ key                            unit   definition
                                       clearing time ``ego_clear_time_s``)
 ``short_lag_ci95``             [0, 1] its 95 % Wilson score interval
 ``committed_episodes``         \\-     episodes in which the ego committed (the denominator above)
+``lag_margin_s``               s      mean over those episodes of ``lag_margin_s`` (accepted lag minus
+                                      the ego's own clearing time, the smallest over the lanes; episodes
+                                      with no priority vehicle coming left out)
 ``pet_p5_s``                   s      5th percentile of ``pet_s`` (post-encroachment time) over the
                                       episodes where it is finite (numpy's linear interpolation)
 ``pet_p5_ci95``                s      distribution-free 95 % CI of ``pet_p5_s`` from order statistics
@@ -60,8 +63,9 @@ key                            unit   definition
 ============================== ====== ==============================================================
 
 Per episode (:class:`EpisodeResult`, ``--per-episode``) the same info values: also
-``hard_braking_events`` / ``severe_braking_events`` (runs of frames above the thresholds), ``pet_s``
-and ``short_lag_accepted``.
+``hard_braking_events`` / ``severe_braking_events`` (runs of frames above the thresholds), ``pet_s``,
+``short_lag_accepted`` and ``lag_margin_s`` (the accepted lag's margin over the ego's own clearing time,
+the smallest over the lanes: negative where ``short_lag_accepted``).
 
 **Missing values** are NaN: a metric the env does not report (e.g. ``jerk_rms``, ``pet_s`` or
 ``safe_success`` of a highway env; a rate is then NaN too), a mean or quantile with no episode to
@@ -110,6 +114,9 @@ class EpisodeResult:
     pet_s: float  #: [s] ``pet_s``; NaN where the env reports inf (no priority vehicle before or after the ego)
     committed: bool | None  #: ``committed``
     short_lag_accepted: bool | None  #: ``short_lag_accepted``
+    #: [s] the smallest over the lanes of ``accepted_lag_s`` − ``ego_clear_time_s`` (negative: a short lag
+    #: accepted); NaN if the ego never committed, no priority vehicle was coming, or the env does not report it
+    lag_margin_s: float = math.nan
 
 
 def _float(info: Mapping[str, Any], key: str) -> float:
@@ -142,7 +149,18 @@ def _episode_result(seed: int, info: Mapping[str, Any], truncated: bool, steps: 
         safe_success=_flag(info, "safe_success"), hard_braking_events=_count(info, "hard_braking_events"),
         severe_braking_events=_count(info, "severe_braking_events"), pet_s=_float(info, "pet_s"),
         committed=_flag(info, "committed"), short_lag_accepted=_flag(info, "short_lag_accepted"),
+        lag_margin_s=_lag_margin(info),
     )
+
+
+def _lag_margin(info: Mapping[str, Any]) -> float:
+    """min over lanes of ``accepted_lag_s`` − ``ego_clear_time_s`` [s] where both are finite; NaN otherwise."""
+    lags, clears = info.get("accepted_lag_s"), info.get("ego_clear_time_s")
+    if lags is None or clears is None or not info.get("committed", False):
+        return math.nan
+    margins = [float(lag) - float(c) for lag, c in zip(np.ravel(lags), np.ravel(clears), strict=True)
+               if math.isfinite(float(lag)) and math.isfinite(float(c))]
+    return min(margins) if margins else math.nan
 
 
 #: the columns of a per-episode CSV after its writer's leading ones: the episode's reset seed, then the
@@ -343,6 +361,7 @@ def _safety(results: Sequence[EpisodeResult]) -> dict[str, Any]:
         **_rate_with_ci("severe_braking", _above(decel, SEVERE_BRAKING_MPS2, strict=False)),
         **_rate_with_ci("short_lag", [r.short_lag_accepted for r in committed]),
         "committed_episodes": len(committed),
+        "lag_margin_s": _mean([r.lag_margin_s for r in committed]),
         "pet_p5_s": pet.estimate, "pet_p5_ci95": (pet.low, pet.high), "pet_episodes": pet.n,
         "max_decel_imposed_mps2": _mean(decel),
     }

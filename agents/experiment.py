@@ -18,7 +18,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
-from agents.experiment_config import ExperimentConfig, eval_cell_name
+from agents.experiment_config import ExperimentConfig, condition_seeds, eval_cell_name
 from dynamics.errors import ConfigError
 from dynamics.files import load_json
 
@@ -139,17 +139,6 @@ def train_stage(exp: ExperimentConfig, backend: str = "local", address: str | No
     ``allow_pickle`` lets runs of an older maxaccel resume from their SB3 checkpoints (they can run code)."""
     jobs = [(str(path), seed, str(exp.runs_dir), allow_pickle) for path in exp.train.values() for seed in exp.seeds]
     return run_jobs(train_job, jobs, backend, address, workers)
-
-
-def condition_seeds(exp: ExperimentConfig, overrides: dict[str, Any]) -> tuple[int, ...]:
-    """The evaluation seeds of a condition: a condition naming a benchmark ``split`` runs that split's published
-    scenario seeds (episode i: ``split.eval_seeds[i]``, as ``maxaccel benchmark``), any other ``eval.seeds``."""
-    split = overrides.get("split")
-    if split is None:
-        return exp.eval_seeds
-    from envs.departure.splits import SPLITS
-
-    return (SPLITS[split].eval_seeds.start,)
 
 
 def eval_plan(exp: ExperimentConfig) -> list[tuple[Any, ...]]:

@@ -213,3 +213,14 @@ def eval_cell_name(cond: str, limits: str, traffic_limits: str = "same") -> str:
     """The file-name part of one evaluation cell: ``COND__LIMITS``, plus ``__traffic-MODE`` when the traffic's
     limits are fixed (so the "same" cells keep the names of the experiment before ``eval.traffic_limits``)."""
     return f"{cond}__{limits}" + ("" if traffic_limits == "same" else f"__traffic-{traffic_limits}")
+
+
+def condition_seeds(exp: ExperimentConfig, overrides: dict[str, Any]) -> tuple[int, ...]:
+    """The evaluation seeds of a condition: a condition naming a benchmark ``split`` runs that split's published
+    scenario seeds (episode i: ``split.eval_seeds[i]``, as ``maxaccel benchmark``), any other ``eval.seeds``."""
+    split = overrides.get("split")
+    if split is None:
+        return exp.eval_seeds
+    from envs.departure.splits import SPLITS
+
+    return (SPLITS[split].eval_seeds.start,)

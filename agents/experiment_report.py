@@ -23,12 +23,14 @@ from typing import Any
 import numpy as np
 
 from agents.evaluate import EpisodeResult
-from agents.experiment_config import ExperimentConfig, eval_cell_name
+from agents.experiment_config import ExperimentConfig, condition_seeds, eval_cell_name
 from agents.stats import (
     BOOTSTRAP_REPS,
     BOOTSTRAP_SEED,
     Interval,
     improvement_probability,
+    mean_difference,
+    quantile_interval,
     relative_pct,
     seed_episode_intervals,
 )
@@ -42,11 +44,17 @@ REFERENCE_BASELINE = "physics_aware"
 METRICS: dict[str, str] = {
     "success_rate": "mean", "collision_rate": "mean", "time_to_clear_s": "iqm", "max_decel_imposed_mps2": "iqm",
     "jerk_rms": "iqm", "pct_steps_at_bound": "iqm", "safe_success_rate": "mean", "hard_braking_rate": "mean",
+    "short_lag_rate": "mean", "lag_margin_s": "iqm",
 }
 #: the probabilities of improvement of the report: name → (metric, higher is better); a score where lower is
 #: better is negated first
 IMPROVEMENT: dict[str, tuple[str, bool]] = {"safe_success": ("safe_success_rate", True),
                                             "no_collision": ("collision_rate", False)}
+#: the differences of means of the report (:func:`differences`): the design's primary contrast (safe success,
+#: collisions) and its secondary metrics, each in its cell's unit (rates as shares, time in s)
+DIFFERENCES = ("safe_success_rate", "collision_rate", "hard_braking_rate", "time_to_clear_s")
+#: the quantile of the post-encroachment time the report shows (``pet_p5_s`` of agents.evaluate)
+PET_QUANTILE = 0.05
 _EPISODE_FIELDS = {f.name: str(f.type) for f in fields(EpisodeResult)}
 
 
@@ -57,6 +65,8 @@ class Run:
     train_seed: int | None
     path: Path
     summary: dict[str, Any]
+    #: the condition's evaluation seeds (:func:`agents.experiment_config.condition_seeds`)
+    eval_seeds: tuple[int, ...]
 
 
 def eval_columns(exp: ExperimentConfig) -> list[tuple[str, str, str]]:
@@ -88,12 +98,12 @@ def collect(exp: ExperimentConfig) -> dict[str, Any]:
                                                 for label in exp.train for seed in exp.seeds]
     stems += [(f"baseline-{b}", None, f"baseline-{b}") for b in exp.baselines]
     for label, seed, stem in stems:
-        for cond in exp.conditions:
+        for cond, overrides in exp.conditions.items():
             for key, lim, traffic in eval_columns(exp):
                 path = ev / f"{stem}__{eval_cell_name(cond, lim, traffic)}.json"
                 if path.is_file():
                     out.setdefault(label, {}).setdefault(cond, {}).setdefault(key, []).append(
-                        Run(seed, path, _summary(path)))
+                        Run(seed, path, _summary(path), condition_seeds(exp, overrides)))
     return out
 
 
@@ -143,6 +153,9 @@ def episode_scores(r: EpisodeResult) -> dict[str, float]:
         "pct_steps_at_bound": 100.0 * r.steps_at_bound / r.steps if r.steps else math.nan,
         "safe_success_rate": math.nan if r.safe_success is None else float(r.safe_success),
         "hard_braking_rate": math.nan if math.isnan(decel) else float(decel > HARD_BRAKING_MPS2),
+        "short_lag_rate": (float(r.short_lag_accepted) if r.committed and r.short_lag_accepted is not None
+                           else math.nan),
+        "lag_margin_s": r.lag_margin_s if r.committed else math.nan,
     }
 
 
@@ -153,7 +166,7 @@ def evaluated_episodes(exp: ExperimentConfig, run: Run) -> list[tuple[int, Episo
     if not isinstance(records, list):
         raise ConfigError(str(run.path), "has no per_episode results (evaluated by an older maxaccel): run "
                                          "`--stage eval` again, it re-evaluates such files")
-    expected = [(s, s + i) for s in exp.eval_seeds for i in range(exp.eval_episodes)]
+    expected = [(s, s + i) for s in run.eval_seeds for i in range(exp.eval_episodes)]
     if len(records) != len(expected):
         raise ConfigError(f"{run.path.name}: per_episode", f"has {len(records)} episodes, the experiment "
                                                            f"evaluates {len(expected)}")
@@ -204,8 +217,11 @@ def _cell(exp: ExperimentConfig, runs: list[Run], reps: int) -> dict[str, Any]:
         cell[m] = {"statistic": statistic, **_interval_json(shown), "iqm": e.iqm.estimate,
                    "iqm_ci95": [e.iqm.low, e.iqm.high], "mean": e.mean.estimate, "mean_ci95": [e.mean.low, e.mean.high],
                    "n_seeds": e.runs, "n_scores": e.mean.n}
+    pets = [ep.pet_s for run in runs for _, ep in evaluated_episodes(exp, run)]
+    pet = quantile_interval(pets, PET_QUANTILE)
+    cell["pet_p5_s"] = {"statistic": "p5, seeds × episodes pooled", **_interval_json(pet), "n_scores": pet.n}
     cell["train_seeds"] = [r.train_seed for r in runs]
-    cell["episodes_per_seed"] = len(exp.eval_seeds) * exp.eval_episodes
+    cell["episodes_per_seed"] = len(runs[0].eval_seeds) * exp.eval_episodes
     return cell
 
 
@@ -234,6 +250,39 @@ def improvements(exp: ExperimentConfig, data: dict[str, Any], reps: int = BOOTST
                     sign = 1.0 if higher else -1.0
                     iv = improvement_probability(sign * x[m], sign * y[m], reps=reps)
                     pair.setdefault(cond, {}).setdefault(key, {})[name] = _interval_json(iv)
+    return out
+
+
+def differences(exp: ExperimentConfig, data: dict[str, Any], reps: int = BOOTSTRAP_REPS) -> dict[str, Any]:
+    """{contrast: {condition: {column: {metric: {estimate, ci95}}}}} of the mean differences
+    (:func:`agents.stats.mean_difference`) of :data:`DIFFERENCES`:
+
+    * ``"X − REF"``: every training label X after the first, REF, in the same cell (the design's primary
+      contrast; both sides' training seeds in order, the same evaluation episodes);
+    * ``"X: realistic − stock eval"``: each label's change from the ``stock`` to the ``realistic`` evaluation
+      column of a condition (the same seeds and episodes, so paired).
+
+    A cell whose two sides differ in seeds is left out."""
+    labels = [label for label in exp.train if label in data]
+    out: dict[str, Any] = {}
+
+    def add(name: str, cond: str, key: str, x_runs: list[Run], y_runs: list[Run]) -> None:
+        if [r.train_seed for r in x_runs] != [r.train_seed for r in y_runs]:
+            return
+        x, y = _matrices(exp, x_runs), _matrices(exp, y_runs)
+        out.setdefault(name, {}).setdefault(cond, {})[key] = {
+            m: _interval_json(mean_difference(x[m], y[m], reps=reps)) for m in DIFFERENCES}
+
+    for label in labels[1:]:
+        for cond, cols in data[label].items():
+            for key, runs in cols.items():
+                ref = data[labels[0]].get(cond, {}).get(key)
+                if ref is not None:
+                    add(f"{label} − {labels[0]}", cond, key, runs, ref)
+    for label in labels:
+        for cond, cols in data[label].items():
+            if "realistic" in cols and "stock" in cols:
+                add(f"{label}: realistic − stock eval", cond, "realistic − stock", cols["realistic"], cols["stock"])
     return out
 
 
@@ -280,7 +329,8 @@ def _table(exp: ExperimentConfig, agg: dict[str, Any]) -> list[str]:
                     f"{_cell_text(cell, 'collision_rate', True)} | {_cell_text(cell, 'time_to_clear_s', False)} | "
                     f"{_cell_text(cell, 'max_decel_imposed_mps2', False)} | {_cell_text(cell, 'jerk_rms', False)} | "
                     f"{_cell_text(cell, 'pct_steps_at_bound', False)} | {'-' if rel is None else f'{rel:+.1f}'} | "
-                    f"{_cell_text(cell, 'safe_success_rate', True)} | {_cell_text(cell, 'hard_braking_rate', True)} |"
+                    f"{_cell_text(cell, 'safe_success_rate', True)} | {_cell_text(cell, 'hard_braking_rate', True)} | "
+                    f"{_cell_text(cell, 'pet_p5_s', False)} |"
                 )
     return lines
 
@@ -300,29 +350,72 @@ def _improvement_table(exp: ExperimentConfig, poi: dict[str, Any]) -> list[str]:
     return lines
 
 
-def _markdown(exp: ExperimentConfig, agg: dict[str, Any], poi: dict[str, Any], data_links: str) -> list[str]:
+def _difference_table(exp: ExperimentConfig, diff: dict[str, Any]) -> list[str]:
+    """The Markdown rows of the differences of means (:func:`differences`)."""
+    lines = []
+    for contrast, conds in diff.items():
+        for cond in exp.conditions:
+            for key, cell in conds.get(cond, {}).items():
+                texts = []
+                for m in DIFFERENCES:
+                    c = cell[m]
+                    scale, digits = (1.0, 2) if m == "time_to_clear_s" else (100.0, 1)
+                    iv = Interval(c["estimate"], c["ci95"][0], c["ci95"][1], 0)
+                    texts.append("-" if math.isnan(iv.estimate) else iv.fmt(scale, digits))
+                lines.append(f"| {contrast} | {cond} | {key} | " + " | ".join(texts) + " |")
+    return lines
+
+
+def _seeds_text(exp: ExperimentConfig) -> str:
+    """Which evaluation seeds the conditions run."""
+    parts = []
+    for cond, overrides in exp.conditions.items():
+        split = overrides.get("split")
+        parts.append(f"`{cond}`: " + (f"split `{split}`'s first {exp.eval_episodes} published scenario seeds"
+                                      if split else f"evaluation seeds {list(condition_seeds(exp, overrides))}"))
+    return "; ".join(parts)
+
+
+def _markdown(exp: ExperimentConfig, agg: dict[str, Any], poi: dict[str, Any], diff: dict[str, Any],
+              data_links: str) -> list[str]:
     lines = [
         f"# Experiment `{exp.name}`: what realistic acceleration limits change",
         "",
         f"Generated {datetime.date.today().isoformat()} by `maxaccel experiment --config "
         f"configs/experiments/{exp.name}.yaml --stage report`.",
-        f"Training seeds {list(exp.seeds)}; {exp.eval_episodes} evaluation episodes per seed on fixed "
-        f"evaluation seeds {list(exp.eval_seeds)} (in the evaluation seed space [2**31, 2**32), which training "
-        "never draws, outside every benchmark split's published seeds). Every cell aggregates its training "
+        f"Training seeds {list(exp.seeds)}; {exp.eval_episodes} evaluation episodes per seed and cell on fixed "
+        f"seeds of the evaluation seed space [2**31, 2**32), which training never draws ({_seeds_text(exp)}). "
+        "Every cell aggregates its training "
         "seeds × episodes (a baseline, a deterministic rule, has one row): rates (success, collisions, safe "
         "success, hard braking) are the share of all its episodes, time to clear, imposed deceleration, jerk "
         "and steps at bound the IQM of the per-episode values, each [95 % CI] of rliable's stratified "
         f"bootstrap, seeds and their episodes resampled ({BOOTSTRAP_REPS} replicates, seed {BOOTSTRAP_SEED}; "
-        "agents/stats.py, docs/agents.md Statistics).",
+        "agents/stats.py, docs/agents.md Statistics); PET p5 is the 5th percentile of the post-encroachment "
+        "time over the cell's seeds × episodes pooled, with its distribution-free CI (order statistics, "
+        "agents.stats.quantile_interval; it treats the episodes as independent).",
         "",
         f"Data: {data_links}.",
         "",
         "| policy (trained under) | condition | eval limits | success [%] | collisions [%] | time to clear [s] "
         "| imposed decel [m/s²] | jerk RMS [m/s³] | steps at bound [%] | success vs physics-aware [%] "
-        "| safe success [%] | hard braking [%] |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| safe success [%] | hard braking [%] | PET p5 [s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         *_table(exp, agg),
     ]
+    if diff:
+        lines += [
+            "",
+            "Differences of means, [95 % CI] of the same bootstrap with both sides' seeds and episodes drawn "
+            "together (agents.stats.mean_difference): between training modes in the same cell (the design's "
+            "primary contrast), and each policy's change from stock to realistic evaluation limits. Rates in "
+            "percentage points, time to clear (successful episodes) in s. An effect is found where the CI "
+            "excludes 0.",
+            "",
+            "| contrast | condition | eval limits | Δ safe success [pp] | Δ collisions [pp] | Δ hard braking [pp] "
+            "| Δ time to clear [s] |",
+            "|---|---|---|---|---|---|---|",
+            *_difference_table(exp, diff),
+        ]
     if poi:
         lines += [
             "",
@@ -345,6 +438,7 @@ def write_report(exp: ExperimentConfig, reps: int = BOOTSTRAP_REPS) -> Path:
     data = collect(exp)
     agg = aggregate(exp, data, reps)
     poi = improvements(exp, data, reps)
+    diff = differences(exp, data, reps)
     exp.results_dir.mkdir(parents=True, exist_ok=True)
     per_seed, per_episode = (exp.results_dir / f"{exp.name}_per_{kind}.csv" for kind in ("seed", "episode"))
     write_tables(episode_rows(exp, data), per_seed, per_episode)
@@ -352,10 +446,11 @@ def write_report(exp: ExperimentConfig, reps: int = BOOTSTRAP_REPS) -> Path:
                    "bootstrap_reps": reps, "bootstrap_seed": BOOTSTRAP_SEED, "per_seed": per_seed.name,
                    "per_episode": per_episode.name}
     (exp.results_dir / f"{exp.name}.json").write_text(to_json(
-        {"aggregation": aggregation, "cells": agg, "probability_of_improvement": poi}, indent=1))
+        {"aggregation": aggregation, "cells": agg, "probability_of_improvement": poi, "differences": diff},
+        indent=1))
     links = f"[per training seed]({per_seed.name}), [per episode]({per_episode.name})"
     md = exp.results_dir / f"{exp.name}.md"
-    md.write_text("\n".join(_markdown(exp, agg, poi, links)) + "\n\n![success and collision rates]("
+    md.write_text("\n".join(_markdown(exp, agg, poi, diff, links)) + "\n\n![success and collision rates]("
                   f"{exp.name}.png)\n")
     plot_rates(agg, exp, exp.results_dir / f"{exp.name}.png")
     return md

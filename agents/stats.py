@@ -1,7 +1,8 @@
 """Aggregate statistics: training seeds × evaluation episodes with rliable's stratified bootstrap, and
 quantiles with their distribution-free CI (the PET p5 of :mod:`agents.evaluate`).
 
-**Seeds × episodes** (:func:`seed_episode_intervals`, :func:`improvement_probability`): a cell's scores are
+**Seeds × episodes** (:func:`seed_episode_intervals`, :func:`improvement_probability`, :func:`mean_difference`):
+a cell's scores are
 a runs × episodes matrix, one row per training seed (one row for a deterministic baseline), one column per
 evaluation episode (the same episode seeds in every row). The point estimates are rliable's
 (Agarwal et al., "Deep RL at the edge of the statistical precipice", NeurIPS 2021): the interquartile
@@ -152,6 +153,41 @@ def improvement_probability(x: Any, y: Any, reps: int = BOOTSTRAP_REPS, seed: in
         point, ci = library.get_interval_estimates({"p": stacked}, _improvement, task_bootstrap=True, reps=reps,
                                                    confidence_interval_size=confidence)
     return Interval(float(point["p"][0]), float(ci["p"][0, 0]), float(ci["p"][1, 0]), int(mx.size))
+
+
+def _mean_difference(scores: np.ndarray) -> np.ndarray:
+    """Mean of the defined real parts of ``scores`` minus the mean of the defined imaginary parts (NaN if either
+    has none): a pair of cells as one complex matrix, so that the bootstrap draws the same indices for both."""
+    x, y = scores.real, scores.imag
+    if np.isnan(x).all() or np.isnan(y).all():
+        return np.array([np.nan])
+    return np.array([np.nanmean(x) - np.nanmean(y)])
+
+
+def mean_difference(x: Any, y: Any, reps: int = BOOTSTRAP_REPS, seed: int = BOOTSTRAP_SEED,
+                    confidence: float = 0.95) -> Interval:
+    """Mean of cell ``x`` minus mean of cell ``y`` over their defined (non-NaN) scores, with its two-stage
+    stratified-bootstrap CI (module docstring) in which both cells are drawn with the same seed and episode
+    indices: the shared evaluation episodes (the same scenario seeds) cancel out of the spread. rliable's
+    bootstrap draws its episode indices independently for every element of a trailing axis, so the pair goes
+    to it as one complex matrix ``x + 1j·y``. Both cells are runs × episodes matrices of one shape; ``n``
+    counts the defined scores of ``x``."""
+    from rliable import library
+
+    mx, my = score_matrix(x, "x"), score_matrix(y, "y")
+    if mx.shape != my.shape:
+        raise ConfigError("y", f"must have the runs × episodes shape of x {mx.shape}, got {my.shape}")
+    pair = np.empty(mx.shape, dtype=complex)  # assigned part by part: 1j · NaN would make the real part NaN too
+    pair.real, pair.imag = mx, my
+    pair = pair.T  # episodes × seeds, as rliable's runs × tasks
+    n = int(np.count_nonzero(~np.isnan(mx)))
+    point = _mean_difference(pair)
+    if np.isnan(point[0]) or mx.size < 2:
+        return Interval(float(point[0]), float(point[0]), float(point[0]), n)
+    with _seeded(seed):
+        _, ci = library.get_interval_estimates({"d": pair}, _mean_difference, task_bootstrap=True, reps=reps,
+                                               confidence_interval_size=confidence)
+    return Interval(float(point[0]), float(ci["d"][0, 0]), float(ci["d"][1, 0]), n)
 
 
 def relative_pct(value: float, reference: float) -> float | None:

@@ -76,3 +76,12 @@ def test_stateful_actors_and_other_envs_run_one_at_a_time():
     assert not batchable(RowRule(), "maxaccel/Intersection-v0")
     with pytest.raises(ConfigError, match="batch"):
         run_episodes_batched(PhysicsAwarePolicy(), ENV_ID, {}, [1, 2], batch=2)
+
+
+def test_the_lag_margin_is_negative_exactly_where_a_short_lag_was_accepted():
+    kwargs = {"config": {"split": "hard", "acceleration_limits": "realistic"}}
+    results = run_episodes(RowRule(), ENV_ID, kwargs, [SPLITS["hard"].eval_seeds.start], 60, batch=16)
+    committed = [r for r in results if r.committed and not math.isnan(r.lag_margin_s)]
+    assert len(committed) > 20
+    assert all(r.short_lag_accepted == (r.lag_margin_s < 0) for r in committed)
+    assert all(math.isnan(r.lag_margin_s) for r in results if not r.committed)

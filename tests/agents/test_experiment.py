@@ -105,13 +105,14 @@ REPS = 200  # bootstrap replicates in these tests (the report's default: agents.
 def _episode(rng: np.random.Generator, seed: int, p_success: float) -> EpisodeResult:
     success = bool(rng.random() < p_success)
     steps = int(rng.integers(20, 60))
+    margin = float(rng.normal(1.0, 1.5))
     return EpisodeResult(
         seed=seed, success=success, crashed=not success and bool(rng.random() < 0.5), red_light_violation=False,
         truncated=False, time_to_clear_s=float(rng.uniform(6, 12)) if success else math.nan,
         max_decel_imposed_mps2=float(rng.exponential(1.5)), jerk_rms=float(rng.uniform(1, 6)), steps=steps,
         steps_at_bound=int(rng.integers(0, steps)), episode_return=float(rng.normal()),
         safe_success=success and bool(rng.random() < 0.9), hard_braking_events=0, severe_braking_events=0,
-        pet_s=float(rng.uniform(1, 5)), committed=True, short_lag_accepted=False)
+        pet_s=float(rng.uniform(1, 5)), committed=True, short_lag_accepted=bool(margin < 0), lag_margin_s=margin)
 
 
 def _write_eval(path: Path, episodes: list[EpisodeResult], eval_seeds: list[int], with_episodes: bool = True) -> None:

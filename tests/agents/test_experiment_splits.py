@@ -54,3 +54,60 @@ def test_a_bad_split_condition_names_the_field(tmp_path, conditions, episodes, f
     with pytest.raises(ConfigError) as err:
         load_experiment(_experiment(tmp_path, conditions, episodes))
     assert err.value.field.startswith(field)
+
+
+def _made_up(seed: int, success: bool, clear_s: float, pet_s: float) -> dict:
+    return {"seed": seed, "success": success, "crashed": not success, "red_light_violation": False,
+            "truncated": False, "time_to_clear_s": clear_s if success else None, "max_decel_imposed_mps2": 0.5,
+            "jerk_rms": 2.0, "steps": 30, "steps_at_bound": 3, "episode_return": 0.1, "safe_success": success,
+            "hard_braking_events": 0, "severe_braking_events": 0, "pet_s": pet_s, "committed": True,
+            "short_lag_accepted": False}
+
+
+def test_the_report_reads_split_conditions_and_states_the_differences(tmp_path):
+    """A split condition's files hold the split's seeds (the report checks them); the differences table gives
+    realistic − stock training and realistic − stock evaluation, with the sign of the made-up data."""
+    import json
+
+    import numpy as np
+
+    from agents.experiment_report import write_report
+
+    episodes = 40
+    path = tmp_path / "e.yaml"
+    path.write_text(yaml.safe_dump({
+        "name": "unit", "train": {"stock": str(REPO / "configs/train/departure_ppo_stock.yaml"),
+                                  "realistic": str(REPO / "configs/train/departure_ppo_realistic.yaml")},
+        "seeds": [0, 1], "eval": {"episodes": episodes, "limits": ["stock", "realistic"],
+                                  "conditions": {"std": {"split": "standard"}}},
+        "baselines": [], "runs_dir": str(tmp_path / "runs"), "results_dir": str(tmp_path / "results"),
+    }, sort_keys=False))
+    exp = load_experiment(path)
+    ev = exp.runs_dir / "eval"
+    ev.mkdir(parents=True)
+    start = SPLITS["standard"].eval_seeds.start
+    rng = np.random.default_rng(1)
+    # success probability: realistic training 0.9, stock 0.5; the realistic evaluation 1 s slower to clear
+    for label, p in (("stock", 0.5), ("realistic", 0.9)):
+        for seed in (0, 1):
+            for lim, clear in (("stock", 8.0), ("realistic", 9.0)):
+                records = [_made_up(start + i, bool(rng.random() < p), clear, float(rng.uniform(1, 4)))
+                           for i in range(episodes)]
+                (ev / f"{label}__seed{seed}__std__{lim}.json").write_text(json.dumps({"per_episode": records}))
+    md = write_report(exp, reps=200).read_text()
+    report = json.loads((exp.results_dir / "unit.json").read_text())
+    diff = report["differences"]
+    primary = diff["realistic − stock"]["std"]["realistic"]
+    assert primary["safe_success_rate"]["ci95"][0] > 0  # 0.9 against 0.5
+    assert primary["collision_rate"]["ci95"][1] < 0
+    evals = diff["stock: realistic − stock eval"]["std"]["realistic − stock"]
+    assert evals["time_to_clear_s"]["estimate"] == pytest.approx(1.0)
+    assert "| realistic − stock | std | realistic |" in md and "PET p5 [s]" in md
+    assert "split `standard`'s first 40 published scenario seeds" in md
+    pet = report["cells"]["stock"]["std"]["stock"]["pet_p5_s"]
+    assert 1.0 <= pet["estimate"] <= 1.5 and pet["n_scores"] == 2 * episodes
+    # a file of other seeds than the split's is refused, naming it
+    bad = [_made_up(start + i + 1, True, 8.0, 2.0) for i in range(episodes)]
+    (ev / "stock__seed0__std__stock.json").write_text(json.dumps({"per_episode": bad}))
+    with pytest.raises(ConfigError, match="stock__seed0__std__stock.json: per_episode"):
+        write_report(exp, reps=50)

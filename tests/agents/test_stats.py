@@ -147,3 +147,24 @@ def test_the_two_stage_bootstrap_covers_the_mean_when_seeds_differ():
         assert coverage[0] >= 0.85  # below the nominal 95 % with 5 seeds: a bootstrap of 5 clusters is narrow
         if seed_sd >= 0.5:
             assert coverage[1] < coverage[0] - 0.1
+
+
+def test_mean_difference_is_the_difference_of_defined_means_with_a_covering_interval():
+    from agents.stats import mean_difference
+
+    rng = np.random.default_rng(5)
+    x = rng.normal(1.0, 1.0, (6, 300))
+    y = rng.normal(0.0, 1.0, (6, 300))
+    x[:, :20] = np.nan
+    iv = mean_difference(x, y, reps=300)
+    assert iv.estimate == pytest.approx(np.nanmean(x) - np.nanmean(y))
+    assert iv.low < 1.0 < iv.high and iv.high - iv.low < 0.5 and iv.n == 6 * 280
+    same = mean_difference(y, y, reps=100)
+    assert same.estimate == 0.0 and same.low == 0.0 and same.high == 0.0
+    shifted = mean_difference(y + 2.0, y, reps=100)
+    assert shifted.estimate == pytest.approx(2.0) and shifted.low == pytest.approx(2.0)
+    y_gaps = y.copy()
+    y_gaps[:, -30:] = np.nan  # undefined in y only: x's scores there still count
+    assert mean_difference(x, y_gaps, reps=50).estimate == pytest.approx(np.nanmean(x) - np.nanmean(y_gaps))
+    with pytest.raises(ConfigError, match="shape"):
+        mean_difference(x, y[:, :10])
