@@ -9,7 +9,9 @@
 6. write the plots and a GIF of one departure episode to ``demo_output/``.
 
 Everything runs on shipped files; nothing is trained or fitted here. ``--episodes`` sets the
-evaluation budget per cell (default 30, which keeps the demo under 5 minutes on 2 cores).
+evaluation budget per cell (default 100, about 40 s on 2 cores; the demo stays well under 5 minutes). The
+cells are the first episodes of the splits experiment's cells (docs/results/departure_splits_findings.md, 5 000
+episodes per trained cell), which is where the conclusions come from.
 """
 
 from __future__ import annotations
@@ -20,17 +22,20 @@ import time
 from pathlib import Path
 from typing import Any
 
-from envs.departure.splits import AD_HOC_EVAL_SEEDS
+from envs.departure.splits import SPLITS
 
 OUT = Path("demo_output")
+#: two of the splits experiment's vehicle conditions (configs/experiments/departure_splits.yaml): the ``hard``
+#: split's scene with the ego fixed
 CONDITIONS = {
-    "car, flat": {"ego_category": "V1", "ego_load_kg": 0, "grade_pct": 0.0},
-    "loaded V3, +6 % upgrade": {"ego_category": "V3", "ego_load_kg": 24925, "grade_pct": 6.0},
+    "car, flat": {"split": "hard", "ego_category": "V1", "ego_load_kg": 0.0, "grade_pct": 0.0},
+    "loaded V3, +6 % upgrade": {"split": "hard", "ego_category": "V3", "ego_load_kg": 24925.0, "grade_pct": 6.0},
 }
 POLICIES = ("shipped:stock-ppo", "shipped:realistic-ppo")
 BASELINES = ("physics_aware", "critical_gap", "full_throttle")
-#: the first seed of the ad-hoc evaluation block: never a training scenario, never a split's published one
-EVAL_SEED = AD_HOC_EVAL_SEEDS.start
+#: the ``hard`` split's first published scenario seed: episode i of a demo cell is episode i of the experiment's
+#: cell (docs/results/departure_splits.md), so the demo's figures are its first episodes
+EVAL_SEED = SPLITS["hard"].eval_seeds.start
 
 
 def simulate_stage() -> None:
@@ -158,7 +163,7 @@ def gif_stage(out: Path) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--episodes", type=int, default=30, help="evaluation episodes per cell")
+    parser.add_argument("--episodes", type=int, default=100, help="evaluation episodes per cell")
     args = parser.parse_args(argv)
     OUT.mkdir(exist_ok=True)
     t0 = time.perf_counter()

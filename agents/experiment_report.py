@@ -296,7 +296,8 @@ def write_tables(rows: list[dict[str, Any]], per_seed: Path, per_episode: Path) 
     keys = ["policy", "condition", "eval_limits", "train_seed"]
     episodes = pd.DataFrame(rows, columns=[*keys, "eval_seed", "episode_seed", *METRICS])
     episodes["train_seed"] = episodes["train_seed"].astype("Int64")
-    episodes.to_csv(per_episode, index=False, float_format="%.6g")
+    compression = {"method": "gzip", "mtime": 0} if per_episode.suffix == ".gz" else None  # mtime 0: reproducible
+    episodes.to_csv(per_episode, index=False, float_format="%.6g", compression=compression)
     grouped = episodes.groupby(keys, sort=False, dropna=False)
     seeds = grouped[list(METRICS)].mean()
     seeds.insert(0, "episodes", grouped.size())
@@ -431,7 +432,8 @@ def _markdown(exp: ExperimentConfig, agg: dict[str, Any], poi: dict[str, Any], d
 
 
 def write_report(exp: ExperimentConfig, reps: int = BOOTSTRAP_REPS) -> Path:
-    """docs/results/<name>.md and .json, <name>_per_seed.csv and <name>_per_episode.csv, and a plot of success
+    """docs/results/<name>.md and .json, <name>_per_seed.csv and <name>_per_episode.csv.gz (gzip: one row per
+    episode of every cell runs to ~10⁵ rows), and a plot of success
     and collision rates."""
     from agents.evaluate import to_json
 
@@ -440,7 +442,8 @@ def write_report(exp: ExperimentConfig, reps: int = BOOTSTRAP_REPS) -> Path:
     poi = improvements(exp, data, reps)
     diff = differences(exp, data, reps)
     exp.results_dir.mkdir(parents=True, exist_ok=True)
-    per_seed, per_episode = (exp.results_dir / f"{exp.name}_per_{kind}.csv" for kind in ("seed", "episode"))
+    per_seed = exp.results_dir / f"{exp.name}_per_seed.csv"
+    per_episode = exp.results_dir / f"{exp.name}_per_episode.csv.gz"
     write_tables(episode_rows(exp, data), per_seed, per_episode)
     aggregation = {"statistics": METRICS, "bootstrap": "rliable stratified, training seeds and their episodes",
                    "bootstrap_reps": reps, "bootstrap_seed": BOOTSTRAP_SEED, "per_seed": per_seed.name,

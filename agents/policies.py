@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 from agents.checks import Name
 from agents.env_ids import check_env_id, check_env_kwargs
 from agents.safe_format import NormalizationStats, PolicyRecord, sha256_file
+from agents.train_config import evaluation_env_kwargs, split_list
 from dynamics.errors import ConfigError
 from dynamics.files import load_json, read_text
 
@@ -78,12 +79,21 @@ def verify_shipped(name: str) -> None:
 
 
 def _read_meta(path: Path, name: str) -> PolicyFiles:
-    """A metadata file (``run.json`` / ``NAME.json``): env id and kwargs checked, record parsed if present."""
+    """A metadata file (``run.json`` / ``NAME.json``): env id and kwargs checked, record parsed if present.
+
+    The env kwargs are the training env's, or for a run trained on a list of splits (one split per sub-env,
+    which a single env cannot run) those of its evaluation env (``eval.env_kwargs`` over them)."""
     meta = load_json(path, "--model")
     if not isinstance(meta, dict) or not isinstance(meta.get("config", {}), dict):
         raise ConfigError(str(path), "must be a run.json object with env_id and config")
     env_id = check_env_id(meta.get("env_id"), f"{path.name}: env_id")
-    env_kwargs = check_env_kwargs(meta.get("config", {}).get("env_kwargs"), f"{path.name}: config.env_kwargs")
+    config = meta.get("config", {})
+    env_kwargs = check_env_kwargs(config.get("env_kwargs"), f"{path.name}: config.env_kwargs")
+    if split_list(env_kwargs) is not None:  # trained on several splits at once: evaluated as its run evaluated
+        ev = config.get("eval", {})
+        eval_kwargs = check_env_kwargs(ev.get("env_kwargs") if isinstance(ev, dict) else None,
+                                       f"{path.name}: config.eval.env_kwargs")
+        env_kwargs = evaluation_env_kwargs(env_kwargs, eval_kwargs)
     record = None if "policy" not in meta else PolicyRecord.from_json(meta["policy"], f"{path.name}: policy")
     return PolicyFiles(name, path, meta, env_id, env_kwargs, record)
 
@@ -214,11 +224,16 @@ def write_sums() -> Path:
 
 
 def ship_policy(run_dir: Path, name: str) -> PolicyFiles:
-    """Copy a finished run (``run.json`` with its record, ``policy.pt``) into the package as ``shipped:NAME``."""
+    """Copy a finished run (``run.json`` with its record, ``policy.pt``) into the package as ``shipped:NAME``; a run
+    whose recorded code version is dirty (trained from uncommitted changes) or unknown is refused."""
     Name()(name, "name")
     files = resolve_policy(str(run_dir))
     if files.record is None:
         raise ConfigError("run", f"{run_dir} holds no safe-format policy (policy.pt + its record in run.json)")
+    version = str(files.meta.get("code_version", ""))
+    if not version or version.endswith("-dirty") or version == "unknown":
+        raise ConfigError("code_version", f"{run_dir} was trained from {version or 'an unrecorded'} code version; "
+                          "ship only runs trained from a clean, committed tree")
     SHIPPED_DIR.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(run_dir / files.record.weights, SHIPPED_DIR / f"{name}.pt")
     meta = {**files.meta, "shipped_from": str(run_dir)}

@@ -33,6 +33,7 @@ from agents.train_config import (
     TrainConfig,
     algo_class,
     check_training_seed,
+    evaluation_env_kwargs,
     sub_env_configs,
 )
 from dynamics.errors import ConfigError
@@ -170,7 +171,7 @@ def _vec_envs(cfg: TrainConfig, seed: int, out: Path, start_steps: int = 0) -> t
     from stable_baselines3.common.vec_env import VecNormalize
 
     env = make_vec_env(cfg, seed, cfg.n_envs, cfg.env_kwargs, cfg.vec_env, out / "monitor", start_steps)
-    eval_kwargs = {**cfg.env_kwargs, **cfg.eval_env_kwargs}
+    eval_kwargs = evaluation_env_kwargs(cfg.env_kwargs, cfg.eval_env_kwargs)
     eval_env = make_vec_env(cfg, seed + EVAL_ENV_SEED_OFFSET, 1, eval_kwargs, "dummy", None)
     if cfg.vec_env == "batched":  # the same wrapper depth as the training env, for EvalCallback's statistics sync
         import warnings
@@ -278,7 +279,7 @@ def train(cfg: TrainConfig, seed: int | None = None, resume: bool = False, runs_
     start = plan_start(cfg, out / "checkpoints", resume, allow_pickle)
     spaces = probe_env(cfg.gym_id, {**cfg.env_kwargs, "config": sub_env_configs(cfg.env_kwargs, 1)[0]})
     check_spaces(cfg, *spaces)
-    probe_env(cfg.gym_id, {**cfg.env_kwargs, **cfg.eval_env_kwargs})
+    probe_env(cfg.gym_id, evaluation_env_kwargs(cfg.env_kwargs, cfg.eval_env_kwargs))
     if start.checkpoint is not None:
         check_fits(start.checkpoint, cfg.algo, *spaces, (cfg.normalize_obs, cfg.normalize_reward))
     torch.set_num_threads(1)

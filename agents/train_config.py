@@ -352,6 +352,20 @@ def split_list(env_kwargs: dict[str, Any]) -> list[str] | None:
     return list(split) if isinstance(split, list) else None
 
 
+def evaluation_env_kwargs(env_kwargs: dict[str, Any], eval_env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The env kwargs of a training run's evaluation env: the training kwargs with ``eval.env_kwargs`` over them,
+    key by key at the top level; a given ``config`` replaces the training one but for the keys of the policy's
+    interface (:data:`envs.departure.splits.POLICY_KEYS`: action and observation), which it inherits unless it
+    names them, so the evaluation env has the spaces the policy is trained on."""
+    from envs.departure.splits import POLICY_KEYS
+
+    out = {**env_kwargs, **eval_env_kwargs}
+    if "config" in eval_env_kwargs:
+        trained = env_kwargs.get("config") or {}
+        out["config"] = {**{k: v for k, v in trained.items() if k in POLICY_KEYS}, **(eval_env_kwargs["config"] or {})}
+    return out
+
+
 def sub_env_configs(env_kwargs: dict[str, Any], n_envs: int) -> list[dict[str, Any]]:
     """The env config of each of ``n_envs`` sub-envs: all the same, or with a :func:`split_list` one split each."""
     config = dict(env_kwargs.get("config") or {})

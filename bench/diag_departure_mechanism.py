@@ -2,7 +2,7 @@
 
 Usage (after ``maxaccel experiment --config configs/experiments/departure_splits.yaml --stage report``)::
 
-    .venv/bin/python bench/diag_departure_mechanism.py [--episodes docs/results/departure_splits_per_episode.csv]
+    .venv/bin/python bench/diag_departure_mechanism.py [--episodes docs/results/departure_splits_per_episode.csv.gz]
         [--plot docs/results/departure_splits_mechanism.png]
 
 1. **Accepted lags against the ego's own clearing time.** Per condition, evaluation limits and training mode:
@@ -116,7 +116,7 @@ def plot(df: pd.DataFrame, clear: pd.DataFrame, out: Path) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--episodes", type=Path, default=Path("docs/results/departure_splits_per_episode.csv"))
+    parser.add_argument("--episodes", type=Path, default=Path("docs/results/departure_splits_per_episode.csv.gz"))
     parser.add_argument("--plot", type=Path, default=Path("docs/results/departure_splits_mechanism.png"))
     args = parser.parse_args()
     if not args.episodes.is_file():

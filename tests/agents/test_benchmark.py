@@ -138,7 +138,7 @@ def _copied_policy(tmp_path: Path, change) -> Path:
 
 def test_a_policy_trained_on_another_config_is_one_line(tmp_path, capsys):
     def forget_observation(meta):
-        del meta["config"]["env_kwargs"]["config"]["observation_features"]  # the env's default: onboard, 74
+        meta["config"]["env_kwargs"]["config"]["observation_features"] = "privileged"  # 75 entries, the policy 74
 
     folder = _copied_policy(tmp_path, forget_observation)
     refused(bench(tmp_path, "--model", str(folder), "--split", "easy", "--episodes", "2"), capsys,
@@ -160,8 +160,7 @@ def test_the_shipped_policies_fit_every_split():
     cells = plan(["shipped:realistic-ppo", "shipped:stock-ppo"], list(SPLITS.values()), 3, Path("unused"))
     assert len(cells) == 6
     for cell in cells:
-        assert cell.env_kwargs == {"config": {"observation_features": "privileged", "action_type": "continuous",
-                                              "split": cell.split.name}}
+        assert cell.env_kwargs == {"config": {"action_type": "continuous", "split": cell.split.name}}
 
 
 def test_mean_interval():

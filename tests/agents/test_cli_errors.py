@@ -102,7 +102,7 @@ def test_env_ids_are_never_imported_by_name(tmp_path, capsys):
 
 def test_a_policy_on_an_env_with_other_spaces_is_one_line(tmp_path, capsys):
     env_config = tmp_path / "env.yaml"
-    env_config.write_text(yaml.safe_dump({"config": {"action_type": "discrete", "observation_features": "privileged"}}))
+    env_config.write_text(yaml.safe_dump({"config": {"action_type": "discrete"}}))
     refused(["evaluate", "--model", "shipped:realistic-ppo", "--env-config", str(env_config), "--episodes", "1"],
             capsys, "action space")
 

@@ -74,7 +74,7 @@ def test_a_partial_env_config_is_merged_over_the_policys_training_config():
     _, _, trained = resolve_actor("shipped:stock-ppo", None, None)
     assert env_id == "maxaccel/IntersectionDeparture-v0"
     assert kwargs["config"] == {**trained["config"], "grade_pct": 6.0, "ego_category": "V3"}
-    assert kwargs["config"]["observation_features"] == "privileged"  # kept from training: the spaces still fit
+    assert kwargs["config"]["action_type"] == "continuous"  # kept from training: the spaces still fit
     _, other_id, replaced = resolve_actor("shipped:stock-ppo", "maxaccel/Intersection-v0", {"config": {}})
     assert other_id == "maxaccel/Intersection-v0" and replaced == {"config": {}}
 
@@ -97,6 +97,8 @@ def test_an_env_config_naming_a_split_keeps_only_the_policy_interface_of_its_tra
     _, _, kwargs = resolve_actor("shipped:realistic-ppo", None, {"config": {"split": "hard"}})
     assert kwargs["config"]["split"] == "hard"
     assert set(kwargs["config"]) - {"split"} <= set(POLICY_KEYS)
-    assert kwargs["config"]["observation_features"] == "privileged"  # the shipped policy's interface stays
+    assert kwargs["config"]["action_type"] == "continuous"  # the shipped policy's interface stays
     _, _, partial = resolve_actor("shipped:realistic-ppo", None, {"config": {"grade_pct": 2.0}})
-    assert partial["config"]["acceleration_model"] == "eq3"  # without a split the training config stays
+    # without a split the policy's default evaluation config stays, the given key over it
+    assert partial["config"] == {"action_type": "continuous", "split": "hard", "acceleration_limits": "realistic",
+                                 "grade_pct": 2.0}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import gzip
 import json
 import math
 from dataclasses import asdict
@@ -177,7 +178,7 @@ def test_report_aggregates_seeds_times_episodes_and_publishes_them(tmp_path):
     results = exp.results_dir
     with open(results / "unit_per_seed.csv") as f:
         per_seed = list(csv.DictReader(f))
-    with open(results / "unit_per_episode.csv") as f:
+    with gzip.open(results / "unit_per_episode.csv.gz", "rt") as f:
         per_episode = list(csv.DictReader(f))
     assert len(per_seed) == 2 * 3 + 1  # two labels × 3 seeds, one baseline row
     assert len(per_episode) == (2 * 3 + 1) * 2 * EPISODES
@@ -192,12 +193,12 @@ def test_report_aggregates_seeds_times_episodes_and_publishes_them(tmp_path):
     assert float(seed_row["success_rate"]) == pytest.approx(np.mean([float(r["success_rate"]) for r in stock0]))
     assert all((r["time_to_clear_s"] == "") == (r["success_rate"] == "0") for r in stock0)
 
-    assert "[per training seed](unit_per_seed.csv)" in md and "[per episode](unit_per_episode.csv)" in md
+    assert "[per training seed](unit_per_seed.csv)" in md and "[per episode](unit_per_episode.csv.gz)" in md
     assert "| stock | flat | realistic |" in md and "| realistic over stock | flat | realistic |" in md
     report = json.loads((results / "unit.json").read_text())
     poi = report["probability_of_improvement"]["realistic over stock"]["flat"]["realistic"]
     assert poi["safe_success"]["ci95"][0] > 0.5  # the realistic label's seeds succeed far more often
-    assert report["aggregation"]["per_episode"] == "unit_per_episode.csv"
+    assert report["aggregation"]["per_episode"] == "unit_per_episode.csv.gz"
     assert (results / "unit.png").is_file()
 
 

@@ -39,16 +39,16 @@ def small_model(algo: str, steps: int = 0, seed: int = 0) -> tuple[object, VecNo
 
 
 @pytest.mark.parametrize("name", ["realistic-ppo", "stock-ppo"])
-def test_shipped_policy_reproduces_the_former_sb3_zip_and_pickle_actions(name):
-    """``data/shipped_actions.npz``: 200 observations of departure episodes (physics-aware baseline, the
-    policy's training distribution, seeds 500…) and 100 uniform ones in the observation box, with the
-    deterministic actions of the former ``NAME.zip`` (``PPO.load``) and ``NAME.vecnormalize.pkl``
-    (``pickle.load``) of commit b7e3a43, recorded before those files were converted and removed. The
-    conversion is checked with the stored statistics as they are; a loaded policy floors their variance
+def test_shipped_policy_reproduces_its_runs_sb3_zip_and_pickle_actions(name):
+    """``data/shipped_actions.npz`` (``data/make_shipped_actions.py``): 200 observations of departure episodes
+    (physics-aware baseline on the policy's evaluation env, seeds 500…) and 100 uniform ones in the
+    observation box, with the deterministic actions of the SB3 ``model.zip`` (``PPO.load``) and
+    ``vecnormalize.pkl`` (``pickle.load``) that its training run wrote beside ``policy.pt``. The safe files are
+    checked with the stored statistics as they are; a loaded policy floors their variance
     (tests/envs/test_departure_observation_artefacts.py), which changes some actions by design."""
     fixture = np.load(DATA / "shipped_actions.npz", allow_pickle=False)
     obs, expected = fixture[f"{name}/obs"], fixture[f"{name}/actions"]
-    assert obs.shape == (300, 75)
+    assert obs.shape == (300, 74)
     policy = load_policy(f"shipped:{name}")
     assert policy.files.record is not None and policy.files.record.normalization is not None
     stored = policy.files.record.normalization
@@ -213,6 +213,11 @@ def test_ship_policy_copies_a_safe_run_and_records_its_sums(tmp_path, monkeypatc
     assert load_policy("shipped:copy-ppo").files.meta["shipped_from"] == str(run)
     with pytest.raises(ConfigError, match="name"):
         policies.ship_policy(run, "../escape")
+    meta = json.loads((run / "run.json").read_text())
+    for version in ("5a146ca-dirty", "unknown"):
+        (run / "run.json").write_text(json.dumps({**meta, "code_version": version}))
+        with pytest.raises(ConfigError, match="code_version.*clean"):
+            policies.ship_policy(run, "dirty-ppo")
 
 
 def test_checkpoint_of_another_algorithm_env_or_normalization_is_refused_before_resuming(tmp_path):

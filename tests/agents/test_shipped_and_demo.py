@@ -24,9 +24,13 @@ def test_shipped_policy_evaluates_on_its_training_distribution(name):
     assert {"success_rate", "collision_rate", "time_to_clear_s", "episodes"} <= set(summary)
     assert summary["episodes"] == 3
     meta = json.loads((REPO / "agents" / "policies" / f"{name}.json").read_text())
-    assert summary["env_kwargs"] == meta["config"]["env_kwargs"]
     limits = "realistic" if name.startswith("realistic") else "stock"
-    assert summary["env_kwargs"]["config"]["acceleration_limits"] == limits
+    # trained on a list of splits (one per sub-env): evaluated by default as its training run evaluated
+    assert isinstance(meta["config"]["env_kwargs"]["config"]["split"], list)
+    assert meta["config"]["eval"]["env_kwargs"]["config"] == {"split": "hard", "acceleration_limits": limits}
+    # with the training config's policy interface (action_type) inherited
+    assert summary["env_kwargs"] == {"config": {"action_type": "continuous", "split": "hard",
+                                                "acceleration_limits": limits}}
 
 
 def test_demo_runs_end_to_end_and_writes_plots_and_a_gif(tmp_path):

@@ -203,31 +203,26 @@ def test_variance_floor_maps_no_unseen_value_onto_the_clip():
 
 
 def test_shipped_stock_policy_observation_stays_inside_the_clip_under_realistic_limits():
-    """The shipped stock-ppo (trained in stock mode, VecNormalize epsilon 1e-8) acting under realistic
-    limits: its stored variance of a_max is ~1e-9, so raw statistics clip a_max at every step; loaded,
-    its statistics are floored (agents.policies.LoadedPolicy, OBS_VARIANCE_FLOOR) and no entry of its
-    normalized observation reaches the clip on any step of 40 seeded episodes (stock mode too)."""
+    """The shipped stock-ppo (trained in stock mode by ``maxaccel train``, whose VecNormalize epsilon is the
+    floor, so loading leaves its statistics as stored) acting under realistic limits on its evaluation env:
+    no entry of its normalized observation reaches the clip on any step of 40 seeded episodes (stock mode
+    too), so the stock-trained policy sees the realistic world unsaturated."""
     from agents.policies import load_policy
 
     policy = load_policy("shipped:stock-ppo")
     stats = policy.normalization
-    assert stats is not None and stats.obs_mean is not None and stats.obs_var is not None
-    config = dict(policy.meta["config"]["env_kwargs"]["config"])
-    assert config["observation_features"] == "privileged"  # the metadata pin of the 75-entry layout
-    a_max = PRIVILEGED_NAMES.index("a_max")
     raw = policy.files.record.normalization if policy.files.record is not None else None
-    assert raw is not None and raw.obs_var is not None and raw.obs_var[a_max] < 1e-6  # the stored artefact
-    assert np.all(stats.obs_var + stats.epsilon >= OBS_VARIANCE_FLOOR - 1e-12)
-    varying = raw.obs_var + raw.epsilon >= OBS_VARIANCE_FLOOR
-    np.testing.assert_array_equal(stats.obs_var[varying], raw.obs_var[varying])  # real variances untouched
+    assert stats is not None and stats.obs_mean is not None and stats.obs_var is not None and raw is not None
+    assert raw.epsilon == pytest.approx(OBS_VARIANCE_FLOOR)
+    np.testing.assert_array_equal(stats.obs_var, raw.obs_var)  # nothing floored
+    config = dict(policy.files.env_kwargs["config"])
+    assert config["acceleration_limits"] == "stock"
 
     def actor(env: IntersectionDepartureEnv, obs: NDArray[np.float32]) -> Any:
         return policy(obs)
 
     for mode in MODES:
         obs = rollouts({**config, "acceleration_limits": mode}, range(1000, 1040), actor)
+        assert obs.shape[1] == stats.obs_mean.shape[0]
         z = np.abs((obs - stats.obs_mean) / np.sqrt(stats.obs_var + stats.epsilon))  # before the clip
-        assert z.max() < stats.clip_obs, [PRIVILEGED_NAMES[i] for i in np.flatnonzero(z.max(axis=0) >= stats.clip_obs)]
-        if mode == "realistic":
-            raw_z = np.abs((obs[:, a_max] - raw.obs_mean[a_max]) / np.sqrt(raw.obs_var[a_max] + raw.epsilon))
-            assert (raw_z >= raw.clip_obs).all()  # without the floor: a_max clipped at every step
+        assert z.max() < stats.clip_obs, np.flatnonzero(z.max(axis=0) >= stats.clip_obs)
