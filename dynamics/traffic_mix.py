@@ -1,7 +1,8 @@
 """Traffic-mix presets: the share of each vehicle category in traffic, from published statistics.
 
-The presets live in ``configs/traffic_mix/presets.yaml`` (installed as ``dynamics/data/traffic_mix.yaml``
-when that copy exists; ``MAXACCEL_TRAFFIC_MIX`` overrides the path). Format::
+The presets live in ``dynamics/data/traffic_mix.yaml``, package data, so they load from an installed wheel
+as from the source tree (``MAXACCEL_TRAFFIC_MIX`` overrides the path). The environments take a preset by
+name as config ``traffic_mix`` (:func:`envs.categories.parse_traffic_mix`). Format::
 
     presets:
       <name>:
@@ -41,15 +42,14 @@ _PRESET_KEYS = {"description", "quantity", "unit", "vehicle_km", "shares", "car_
 _VALUE_KEYS = {"value", "source"}
 
 
+#: the packaged presets file (package data of ``dynamics``, pyproject.toml)
+PACKAGED_PRESETS = Path(__file__).resolve().parent / "data" / "traffic_mix.yaml"
+
+
 def default_presets_path() -> Path:
-    """The presets file: ``MAXACCEL_TRAFFIC_MIX``, else the packaged copy, else the source tree's."""
+    """The presets file: ``MAXACCEL_TRAFFIC_MIX``, else the packaged :data:`PACKAGED_PRESETS`."""
     override = os.environ.get("MAXACCEL_TRAFFIC_MIX")
-    if override:
-        return Path(override)
-    packaged = Path(__file__).resolve().parent / "data" / "traffic_mix.yaml"
-    if packaged.is_file():
-        return packaged
-    return Path(__file__).resolve().parents[1] / "configs" / "traffic_mix" / "presets.yaml"
+    return Path(override) if override else PACKAGED_PRESETS
 
 
 def load_traffic_mix_presets(path: str | os.PathLike[str] | None = None) -> dict[str, dict[str, float]]:

@@ -9,9 +9,11 @@ The limits models (config ``acceleration_model``, :data:`dynamics.limits.MODELS`
 * ``"eq3"``: the paper's Eq. 3 polynomial of dry-road runs (no μ dependence), to reproduce the paper.
 
 :class:`LimitsRegistry` holds one limits model, reads ``limits_files`` (keys
-V1, V2, V3 only) at once and the packaged files of the model on first use, and accepts a file only
-if it is filed under its own category, has the model's basis and passes :func:`check_plausible`.
-A step can therefore never meet a NaN or infinite bound.
+V1, V2, V3 only) and the coefficient files of the user categories (config ``categories``,
+:mod:`envs.user_categories`) at once and the packaged files of the model on first use, and accepts a
+file only if it is filed under its own category, has the model's basis and passes :func:`check_plausible`
+(a user category's file also: its load domain holds the category's payload, and it was fitted for the
+category's ``vehicle`` if one is given). A step can therefore never meet a NaN or infinite bound.
 
 The environment asks for a_max once per vehicle per simulation frame, with Python floats. The
 vectorized :meth:`dynamics.limits.AccelerationLimits.a_max` costs ~30 µs per scalar call (array
@@ -54,8 +56,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dynamics.errors import ConfigError
-from dynamics.limits import MODELS, AccelerationLimits, check_a_max_range, load_limits, packaged_name
-from envs.categories import CATEGORIES
+from dynamics.limits import (
+    MODELS,
+    AccelerationLimits,
+    check_a_max_range,
+    load_limits,
+    load_model_limits,
+    packaged_name,
+)
+from envs.categories import CATEGORIES, SHIPPED_FLEET, Fleet
 from envs.checks import choice, mapping, show
 
 _CANONICAL = ("v_mps", "slope_deg", "load_kg")
@@ -474,29 +483,35 @@ def check_plausible(limits: AccelerationLimits, field: str, origin: str) -> None
 
 
 class LimitsRegistry:
-    """Each category's limits under one model; ``limits_files`` overrides the packaged files.
+    """Each category's limits under one model; ``limits_files`` overrides the packaged files, ``fleet`` (config
+    ``categories``, :func:`envs.user_categories.parse_categories`) adds the user categories' files.
 
-    A file given in ``limits_files`` is loaded and checked at once; a packaged file on first use.
-    Every file must be filed under its own category (a V3 file given as V1 is refused), have the
-    basis of ``model`` (:data:`dynamics.limits.MODELS`) and pass :func:`check_plausible`."""
+    A file given in ``limits_files`` or by a user category is loaded and checked at once; a packaged file
+    on first use. Every file must be filed under its own category (a V3 file given as V1 is refused), have
+    the basis of ``model`` (:data:`dynamics.limits.MODELS`; a user file may carry it in its ``models``
+    section, :func:`dynamics.limits.load_model_limits`) and pass :func:`check_plausible`; a user category's
+    file must also hold its payload in its load domain and be fitted for its ``vehicle`` if given."""
 
     def __init__(self, limits_files: Mapping[str, str | os.PathLike[str]] | None = None,
-                 model: str = DEFAULT_MODEL) -> None:
+                 model: str = DEFAULT_MODEL, fleet: Fleet | None = None) -> None:
         self.model = check_model(model)
+        #: the categories this registry holds files for: the shipped ones and the user's
+        self.fleet = SHIPPED_FLEET if fleet is None else fleet
         files = mapping("limits_files", {} if limits_files is None else limits_files, LIMITS_KEYS)
         self._files: dict[str, str] = {key: _existing_file(f"limits_files.{key}", path)
                                        for key, path in files.items()}
+        self._user: dict[str, str] = dict(self.fleet.limits_files)
         self._limits: dict[str, AccelerationLimits] = {}
         self._evaluators: dict[tuple[str, float, float], Evaluator] = {}
         self._planes: dict[tuple[str, float], TablePlanes] = {}
-        for key in self._files:
+        for key in (*self._files, *self._user):
             self.limits(key)
 
     def limits(self, key: str) -> AccelerationLimits:
         """The limits of category key ``key`` (ConfigError if neither packaged nor given)."""
         lim = self._limits.get(key)
         if lim is None:
-            lim = self._load(key)
+            lim = self._load_user(key) if key in self._user else self._load(key)
             self._limits[key] = lim
         return lim
 
@@ -516,6 +531,35 @@ class LimitsRegistry:
                 "or install the packaged coefficient files (dynamics/data/)",
             ) from None
         origin = f"packaged limits {key} ({self.model})" if given is None else given
+        self._check(lim, key, field, origin)
+        return lim
+
+    def _load_user(self, key: str) -> AccelerationLimits:
+        """Load and check user category ``key``'s file under the model (its top level or its ``models`` section)."""
+        field, path = f"categories.{key}.limits_file", self._user[key]
+        try:
+            lim = load_model_limits(path, self.model)
+        except ConfigError as err:
+            raise ConfigError(field, _one_line(str(err))) from None
+        if lim.category != key:
+            raise ConfigError(field, f"{path} is a coefficient file of category {show(lim.category)}, not {key}: name "
+                                     f"the category {lim.category!r}, or write the file with maxaccel limits "
+                                     f"--category {key}")
+        self._check(lim, key, field, path)
+        cat = self.fleet.categories[key]
+        top = lim.domain("load_kg")[1]
+        if cat.max_load_kg > top + 1e-9:
+            raise ConfigError(f"categories.{key}.payload_kg", f"{cat.max_load_kg:g} kg is above the top of the load "
+                                                               f"domain of {path}, {top:g} kg; give at most that")
+        expected, found = self.fleet.vehicles.get(key), lim.meta.get("vehicle")
+        if expected is not None and found != expected:
+            raise ConfigError(f"categories.{key}.vehicle",
+                              f"{path} was fitted for vehicle {show(found)}, not {expected!r}")
+        return lim
+
+    def _check(self, lim: AccelerationLimits, key: str, field: str, origin: str) -> None:
+        """ConfigError naming ``field`` unless ``lim`` is filed under ``key``, has the model's basis and is
+        plausible."""
         if lim.category != key:
             raise ConfigError(field, f"{origin} is a coefficient file of category {show(lim.category)}, not {key}")
         basis, expected = lim.meta.get("basis", "power"), MODELS[self.model][0]
@@ -524,7 +568,6 @@ class LimitsRegistry:
                                      f"{show(self.model)} needs basis {show(expected)}")
         if basis == "power":  # spline and table values lie between their nodes', range-checked by load_limits
             check_plausible(lim, field, origin)
-        return lim
 
     def evaluator(self, key: str, load_kg: float, surface_mu: float = 1.0) -> Evaluator:
         """A cached :func:`scalar_evaluator` for (category key, load [kg], surface μ [-])."""

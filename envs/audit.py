@@ -322,7 +322,7 @@ def user_category(key: str, vehicle: Any) -> VehicleCategory:
     length = float(vehicle.body.length_m) + (0.0 if vehicle.trailer is None else float(vehicle.trailer.length_m))
     return replace(like, name=key, description=f"user vehicle {vehicle.name}", length_m=length,
                                width_m=float(vehicle.body.width_m), max_load_kg=float(vehicle.payload_max_kg),
-                               limits_key=key)
+                               limits_key=key, base=like.name)
 
 
 def audit_vehicle_file(vehicle_ref: str, limits_path: str, models: Sequence[str], n: int, seed: int, *,

@@ -19,8 +19,8 @@ Each vehicle records ``raw_command_mps2`` (what its controller asked for), ``app
 
 Rendering: highway-env's ``VehicleGraphics.get_color`` draws a vehicle's ``color`` when it has one. A bounded
 vehicle's ``color`` is the one set on it (the env sets :data:`EGO_COLOUR` on its egos), else its category's
-(:data:`CATEGORY_COLOURS`) once it has a bound, else None (highway-env's colours, as in stock mode); a crashed
-vehicle has none, so highway-env draws it red.
+(:data:`CATEGORY_COLOURS`; a user category: its base category's) once it has a bound, else None (highway-env's
+colours, as in stock mode); a crashed vehicle has none, so highway-env draws it red.
 """
 
 from __future__ import annotations
@@ -85,7 +85,7 @@ class BoundedVehicleMixin:
             return None
         if self._colour is not None:
             return self._colour
-        return CATEGORY_COLOURS[self.bound.category.name] if self.bound is not None else None
+        return CATEGORY_COLOURS[self.bound.category.base_name] if self.bound is not None else None
 
     @color.setter
     def color(self, value: Colour | None) -> None:

@@ -4,7 +4,7 @@ setter, info, rendering.
 It is mixed *in front of* a highway-env env class (``class X(MaxAccelEnvMixin, IntersectionEnv)``)
 and only overrides methods; highway-env's classes are never modified.
 
-Config keys added (see docs/envs.md; the first nine have the same names and value forms in every maxaccel env):
+Config keys added (see docs/envs.md; the first ten have the same names and value forms in every maxaccel env):
 
 ``acceleration_limits``  ``"realistic"`` (default) or ``"stock"`` (highway-env exactly): the ego's limits
 ``traffic_acceleration_limits``  ``"same"`` (default: as ``acceleration_limits``), ``"stock"`` or
@@ -13,9 +13,13 @@ Config keys added (see docs/envs.md; the first nine have the same names and valu
                          :data:`envs.accel_limits.DEFAULT_MODEL`), ``"gear_spline"`` or ``"eq3"``
                          (:data:`dynamics.limits.MODELS`, :class:`envs.accel_limits.LimitsRegistry`)
 ``limits_files``         ``{"V1": path, ...}`` overrides the packaged coefficient files
+``categories``           vehicles of your own: ``{"MYVAN": {"limits_file": path, "length_m": ..., ...}}``
+                         (:mod:`envs.user_categories`), then usable in ``ego_category`` and ``traffic_mix``
 ``ego_category``         ``"V1"`` or ``{"V1": p, "V3": q}`` (drawn per episode)
 ``ego_load_kg``          a number [kg], ``[low, high]`` (uniform per episode) or ``"random"``
-``traffic_mix``          ``{"V1": .55, ...}`` (default loads) or ``{"V3": {"share": .1, "load_kg": [0, 24000]}, ...}``
+``traffic_mix``          ``{"V1": .55, ...}`` (default loads), ``{"V3": {"share": .1, "load_kg": [0, 24000]}, ...}``
+                         or a preset of published traffic statistics (``"norway_all_roads"``,
+                         :func:`envs.categories.parse_traffic_mix`)
 ``grade_pct``            a number [%] or ``[low, high]`` (uniform per episode)
 ``surface_mu``           peak tyre-road friction coefficient [-]
 ``grade_lanes``, ``grade_uphill_heading_deg``, ``grade_profiles``  where the grade lies (this family only;
@@ -61,6 +65,7 @@ from envs.checks import show
 from envs.grade import GRADE_KEYS, GradeSpec, draw_grade_overlay
 from envs.highway_config import HighwayConfigSchema
 from envs.highway_render import draw_legend
+from envs.user_categories import parse_categories
 
 #: the part of every highway-env family env's spec sheet (class docstring) that the mixin defines,
 #: appended by :func:`with_limits_spec`
@@ -94,7 +99,8 @@ def with_limits_spec(cls: type) -> type:
 
 #: the maxaccel config keys of the highway-env family (parsed by :class:`_Parsed` and the traffic check)
 MAXACCEL_KEYS = ("acceleration_limits", "traffic_acceleration_limits", "acceleration_model", "limits_files",
-                 "ego_category", "ego_load_kg", "traffic_mix", *GRADE_KEYS, "surface_mu", "other_vehicles_type")
+                 "categories", "ego_category", "ego_load_kg", "traffic_mix", *GRADE_KEYS, "surface_mu",
+                 "other_vehicles_type")
 #: keys of an earlier schema, refused with the keys that replaced them
 REPLACED_KEYS = {
     "ego": "replaced by ego_category and ego_load_kg, the keys of every maxaccel env (docs/envs.md)",
@@ -122,19 +128,24 @@ class _Parsed:
         self.traffic_mode = traffic_mode(config["traffic_acceleration_limits"], self.mode)
         self.model = check_model(config["acceleration_model"])
         self.surface_mu = check_surface_mu(config["surface_mu"])
-        #: the ``limits_files`` the registry was made from
+        #: the ``limits_files`` and ``categories`` the registry was made from
         self.limits_files: Any = copy.deepcopy(config["limits_files"])
-        self.registry = registry if registry is not None else LimitsRegistry(config["limits_files"], self.model)
+        self.categories: Any = copy.deepcopy(config["categories"])
+        self.registry = registry if registry is not None else LimitsRegistry(
+            config["limits_files"], self.model, parse_categories(config["categories"]))
+        fleet = self.registry.fleet
         self.ego: CategoryChoice = parse_ego_choice(config["ego_category"], config["ego_load_kg"],
-                                                    self._fitted_load_high_kg if self.mode == "realistic" else None)
-        self.mix: CategoryChoice = parse_traffic_mix(config["traffic_mix"])
+                                                    self._fitted_load_high_kg if self.mode == "realistic" else None,
+                                                    fleet)
+        self.mix: CategoryChoice = parse_traffic_mix(config["traffic_mix"], fleet)
         self.grade: GradeSpec = GradeSpec.from_config(config)
         if self.any_realistic:
             self._check_domains()
 
     def reuses(self, config: Mapping[str, Any]) -> bool:
-        """Whether ``config`` names the coefficient files and the model of this registry."""
-        return _same(config["limits_files"], self.limits_files) and _same(config["acceleration_model"], self.model)
+        """Whether ``config`` names the coefficient files, the user categories and the model of this registry."""
+        return (_same(config["limits_files"], self.limits_files) and _same(config["categories"], self.categories)
+                and _same(config["acceleration_model"], self.model))
 
     def _fitted_load_high_kg(self, category: VehicleCategory) -> float:
         """The top of ``category``'s fitted load domain [kg] (``ego_load_kg: "random"`` in realistic mode)."""
@@ -191,6 +202,7 @@ class MaxAccelEnvMixin:
                 "traffic_acceleration_limits": "same",
                 "acceleration_model": DEFAULT_MODEL,
                 "limits_files": {},
+                "categories": {},
                 "ego_category": "V1",
                 "ego_load_kg": 0.0,
                 # the shares of envs.categories.DEFAULT_TRAFFIC_MIX, each with its default loads
@@ -211,7 +223,7 @@ class MaxAccelEnvMixin:
         update = {} if config is None else config
         if not isinstance(update, Mapping):
             raise ConfigError("config", f"must be a mapping of config keys, got {show(update)}")
-        reload = "limits_files" in update or "acceleration_model" in update
+        reload = bool({"limits_files", "categories", "acceleration_model"} & set(update))
         parsed, traffic = self._check({**self.config, **update}, reload)
         super().configure(dict(update))  # type: ignore[misc]
         self.config["other_vehicles_type"] = traffic

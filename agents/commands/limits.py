@@ -6,6 +6,9 @@ through ``--db``); this command then audits the file end to end against the simu
 environments apply under each model the file carries, the envelope, Eq. 3 and gear_spline, against
 full-throttle speed-ups), prints the figures as ``maxaccel audit-limits`` does, and records them in the
 file (``audit``). It lives here, not in ``dynamics``, because the audit uses the environments' bound.
+
+The file is then a category of every environment through config ``categories`` (:mod:`envs.user_categories`;
+README, "From a spec sheet to your vehicle in traffic", with the tiny grid ``configs/limits/tiny.yaml``).
 """
 
 from __future__ import annotations

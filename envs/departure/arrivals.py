@@ -21,7 +21,7 @@ each arrival in arrival order, in the arrays of :mod:`envs.departure.state`), an
 takes them in turn; the env draws more before a step whenever fewer than :data:`RECORD_MARGIN` are left.
 
 Categories and loads come from the traffic mix, desired speeds are spread around the priority
-desired speed (trucks a little slower), reaction times are uniform in
+desired speed (trucks, V3 and user categories built on it, a little slower), reaction times are uniform in
 :data:`envs.departure.traffic.REACTION_TIME_RANGE_S`. With ``inattentive_share`` p > 0 each drawn
 vehicle is inattentive with probability p (:data:`envs.departure.traffic.INATTENTIVE_REACTION_TIME_RANGE_S`,
 :data:`envs.departure.traffic.INATTENTIVE_MAX_DECEL_MPS2`); those draws come from a generator spawned
@@ -34,13 +34,14 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from envs.categories import CATEGORIES, CategoryChoice, VehicleCategory
+from envs.categories import CategoryChoice, VehicleCategory
 from envs.departure.bound_tables import load_terms
 from envs.departure.jit import kernel
 from envs.departure.road import LANES, MAJOR_LENGTH_M
@@ -57,13 +58,13 @@ from envs.departure.state import (
     PRE_U,
     R_CAT,
     R_ENTERED,
+    R_FILE,
     R_H,
     R_INATT,
+    R_KIND,
     R_LOAD,
     R_REACT,
     R_V0,
-    TFILE0,
-    TKIND0,
     UP,
     WHEAD,
     BatchState,
@@ -72,8 +73,6 @@ from envs.departure.state import (
     V,
 )
 from envs.departure.traffic import (
-    CATEGORY_INDEX,
-    CATEGORY_NAMES,
     INATTENTIVE_REACTION_TIME_RANGE_S,
     REACTION_TIME_RANGE_S,
     STOCK_TRAFFIC_ACC_MPS2,
@@ -91,6 +90,12 @@ RECORD_MARGIN = 2
 RECORD_CHUNK = 4
 #: outcomes of :func:`populate_lane`
 PLACED, NEED_RECORDS, NEED_ROOM = range(3)
+#: the shipped category whose vehicles (and those of the user categories built on it) drive at
+#: ``TrafficParams.truck_speed_factor`` of the desired speed
+TRUCK_BASE = "V3"
+#: (bound kind, file) of a category's priority vehicles under an episode's traffic limits
+#: (:meth:`envs.departure.bound_tables.BoundBank.file`)
+BoundFile = tuple[int, int]
 
 
 @dataclass(frozen=True)
@@ -114,7 +119,7 @@ def draw_arrival(rng: np.random.Generator, side_rng: np.random.Generator | None,
     cat, load = mix.sample(rng)
     spread = params.desired_speed_spread
     v0 = desired_speed_mps * float(rng.uniform(1.0 - spread, 1.0 + spread))
-    if cat.name == "V3":
+    if cat.base_name == TRUCK_BASE:
         v0 *= params.truck_speed_factor
     react = float(rng.uniform(*REACTION_TIME_RANGE_S))
     if side_rng is None:
@@ -168,13 +173,17 @@ class PriorityArrivals:
 
     ``rng``: the episode generator; each lane's stream is a child of it (:func:`child_generators`, drawing
     nothing from it), so the lanes are independent of each other and of the ego. The vehicles' bounds follow
-    the episode's traffic limits (the kernels read their kind and file per category from the episode's arrays).
-    ``inattentive_share``: probability [-] that a drawn driver is inattentive."""
+    the episode's traffic limits: ``bound_file(category)`` gives their kind and file, which each record carries
+    (None: stock limits). ``inattentive_share``: probability [-] that a drawn driver is inattentive."""
 
     def __init__(self, rng: np.random.Generator, mix: CategoryChoice, desired_speed_mps: float, flow_vph: float,
                  params: TrafficParams, inattentive_share: float, state: BatchState, b: int,
-                 n_lanes: int = len(LANES)) -> None:
+                 n_lanes: int = len(LANES), bound_file: Callable[[VehicleCategory], BoundFile] | None = None) -> None:
         self.mix = mix
+        #: per category of the mix: its row in the batch's category table, truck, and its bound's (kind, file)
+        self._rows = [state.category_row(cat) for cat in mix.categories]
+        self._trucks = [cat.base_name == TRUCK_BASE for cat in mix.categories]
+        self._files = [(0, 0) if bound_file is None else bound_file(cat) for cat in mix.categories]
         self.desired_speed_mps = desired_speed_mps
         self.flow_vph = flow_vph  #: arrivals per hour and lane [veh/h]
         self.params = params
@@ -195,8 +204,9 @@ class PriorityArrivals:
         """The arrivals that entered lane ``lane`` this episode (pre-placed or spawned), in order."""
         f, g = self._state.rc_f[self._b, lane], self._state.rc_i[self._b, lane]
         n = int(self._state.ln_i[self._b, lane, NREC])
-        return [Arrival(CATEGORIES[CATEGORY_NAMES[int(g[r, R_CAT])]], float(f[r, R_LOAD]), float(f[r, R_V0]),
-                         float(f[r, R_REACT]), bool(g[r, R_INATT])) for r in range(n) if g[r, R_ENTERED]]
+        cats = self._state.categories
+        return [Arrival(cats[int(g[r, R_CAT])], float(f[r, R_LOAD]), float(f[r, R_V0]),
+                        float(f[r, R_REACT]), bool(g[r, R_INATT])) for r in range(n) if g[r, R_ENTERED]]
 
     def _draw(self, stream: LaneStream) -> Arrival:
         """One arrival's attributes from ``stream`` (:meth:`draw_records` draws the same numbers, faster)."""
@@ -229,6 +239,7 @@ class PriorityArrivals:
         stream = self.streams[lane]
         random, exponential, side = stream.rng.random, stream.rng.exponential, stream.side_rng
         names, cdf, loads = mix_table(self.mix)
+        rows, trucks, files = self._rows, self._trucks, self._files
         p = self.params
         v_lo, v_hi = 1.0 - p.desired_speed_spread, 1.0 + p.desired_speed_spread
         r_lo, r_hi = REACTION_TIME_RANGE_S
@@ -241,7 +252,7 @@ class PriorityArrivals:
             lo, hi = loads[i]
             load = lo if lo == hi else lo + (hi - lo) * random()
             v0 = self.desired_speed_mps * (v_lo + (v_hi - v_lo) * random())
-            if names[i] == "V3":
+            if trucks[i]:
                 v0 *= p.truck_speed_factor
             react = r_lo + (r_hi - r_lo) * random()
             inattentive = 0
@@ -250,7 +261,7 @@ class PriorityArrivals:
                 if flag < share:
                     react, inattentive = i_lo + slow * (i_hi - i_lo), 1
             floats.append((load, v0, react, h_min + exponential(scale)))
-            ints.append((CATEGORY_INDEX[names[i]], inattentive, 0))
+            ints.append((rows[i], inattentive, 0, *files[i]))
         state.rc_f[b, lane, n:n + count] = floats
         state.rc_i[b, lane, n:n + count] = ints
         state.ln_i[b, lane, NREC] = n + count
@@ -262,7 +273,7 @@ def sample_choice(choice: CategoryChoice, rng: np.random.Generator) -> tuple[Veh
     names, cdf, loads = mix_table(choice)
     i = 0 if len(names) == 1 else bisect.bisect_right(cdf, rng.random())
     lo, hi = loads[i]
-    return CATEGORIES[names[i]], (lo if lo == hi else lo + (hi - lo) * rng.random())
+    return choice.categories[i], (lo if lo == hi else lo + (hi - lo) * rng.random())
 
 
 #: the mix tables made so far, by the id of their mix (kept with it, so that the id stays its own)
@@ -291,9 +302,9 @@ def add_from_record(pf: NDArray[np.float64], pg: NDArray[np.int64], ln: NDArray[
                     bank_f: NDArray[np.float64], bank_i: NDArray[np.int64], r: int, s_m: float, v_mps: float,
                     surface_mu: float) -> None:
     """Let arrival record ``r`` of lane ``k`` enter it with its centre at ``s_m`` [m] and speed ``v_mps`` [m/s], with
-    the bound of its category under the episode's traffic limits (``ei``)."""
+    the bound of its category under the episode's traffic limits (the record's kind and file)."""
     cat = rcg[k, r, R_CAT]
-    kind, file = ei[TKIND0 + cat], ei[TFILE0 + cat]
+    kind, file = rcg[k, r, R_KIND], rcg[k, r, R_FILE]
     k0, k1, w = load_terms(bank_f, bank_i, kind, file, rcf[k, r, R_LOAD])
     lo = level_lower_mps2(cats, kind, cat, surface_mu, STOCK_TRAFFIC_ACC_MPS2)
     append_vehicle(pf, pg, ln, k, cats, s_m, v_mps, cat, rcf[k, r, R_LOAD], rcf[k, r, R_V0], rcf[k, r, R_REACT],

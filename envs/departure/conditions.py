@@ -48,7 +48,7 @@ class Conditions:
         explicit = {**self.explicit, **check_config_keys(kwargs)}
         candidate = compose(explicit.pop("split", self.config["split"]), explicit)
         registry = self.registry
-        if {"limits_files", "acceleration_model", "split"} & set(kwargs):
+        if {"limits_files", "categories", "acceleration_model", "split"} & set(kwargs):
             registry = make_registry(candidate)
         settings = DepartureSettings.parse(candidate, registry)
         self.config, self.settings, self.registry = copy.deepcopy(candidate), settings, registry

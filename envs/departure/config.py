@@ -8,7 +8,7 @@ the fitted domain of its coefficient file (:mod:`envs.bounds`).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -18,16 +18,14 @@ from envs.bounds import FittedUse, check_fitted_domains, check_mode, check_surfa
 from envs.categories import (
     CATEGORIES,
     DEFAULT_SURFACE_MU,
-    DEFAULT_TRAFFIC_MIX,
     G_MPS2,
-    MAX_SHARE,
     CategoryChoice,
-    LoadDistribution,
-    get_category,
-    parse_load,
+    Fleet,
+    VehicleCategory,
+    parse_ego_choice,
     parse_traffic_mix,
 )
-from envs.checks import boolean, choice, integer, interval, key_text, mapping, real, show
+from envs.checks import boolean, choice, integer, interval, mapping, real, show
 from envs.departure.observation import EGO_FEATURES, FEATURE_PRESETS, parse_features
 from envs.departure.road import (
     APPROACH_LENGTH_M,
@@ -39,6 +37,7 @@ from envs.departure.road import (
 )
 from envs.departure.traffic import TrafficParams
 from envs.grade import GRADE_RANGE_PCT
+from envs.user_categories import parse_categories
 
 #: stock-mode ego bound and default nominal range [m/s²]: highway-env 1.12.1 ContinuousAction
 #: ``acceleration_range`` default (-5, 5) (envs/common/action.py)
@@ -170,6 +169,8 @@ DEFAULT_CONFIG: dict[str, Any] = {
     "policy_frequency": 2,  # Hz, design choice
     "surface_mu": DEFAULT_SURFACE_MU,
     "limits_files": {},
+    # vehicles of your own (envs.user_categories): {"MYVAN": {"limits_file": ..., "length_m": ..., ...}}
+    "categories": {},
     # probability [0, 1] that a priority driver is inattentive: reacts to minor-road actors after 1.5-2.5 s
     # instead of 0.7-1.5 s and brakes for them at most 3.4 m/s² (envs.departure.traffic); 0: all attentive
     "inattentive_share": 0.0,
@@ -214,6 +215,7 @@ class DepartureSettings:
     surface_mu: float  #: peak tyre-road friction coefficient [-]
     inattentive_share: float  #: probability that a priority driver is inattentive [-]
     occlusion: Occlusion | None  #: the buildings at the minor approach (None: clear sight)
+    fleet: Fleet  #: the categories of ``ego`` and ``mix``: V1-V3 and config ``categories``
 
     @staticmethod
     def parse(config: Mapping[str, Any], registry: LimitsRegistry) -> DepartureSettings:
@@ -228,10 +230,11 @@ class DepartureSettings:
         action_mapping = choice("action_mapping", config["action_mapping"], ("nominal", "feasible"))
         nominal_lo, nominal_hi = _nominal_range(config["nominal_acceleration_range_mps2"])
         manoeuvres = _manoeuvres(config["manoeuvre"])
-        ego = _parse_ego(config["ego_category"], config["ego_load_kg"], registry, mode)
+        ego = parse_ego_choice(config["ego_category"], config["ego_load_kg"],
+                               _fitted_high(registry) if mode == "realistic" else None, registry.fleet)
         grade = interval("grade_pct", config["grade_pct"], *GRADE_RANGE_PCT, "%", scalar=True)
         flow = interval("traffic_flow_vph", config["traffic_flow_vph"], 0.0, MAX_FLOW_VPH, "veh/h", scalar=True)
-        mix = _traffic_mix(config["traffic_mix"])
+        mix = parse_traffic_mix(config["traffic_mix"], registry.fleet)
         speed = real("traffic_speed_mps", config["traffic_speed_mps"], *TRAFFIC_SPEED_RANGE_MPS, "m/s")
         queue = integer("queue_length", config["queue_length"], *QUEUE_LENGTH_RANGE)
         features = _features(config["observation_features"])
@@ -250,7 +253,7 @@ class DepartureSettings:
             grade_pct=grade, flow_vph=flow, mix=mix, traffic_speed_mps=speed, queue_length=queue,
             features=features, vehicles_per_lane=vehicles_per_lane, reward=reward, duration_s=duration,
             signal_wait_s=wait, sim_hz=sim_hz, policy_hz=policy_hz, surface_mu=mu,
-            inattentive_share=inattentive, occlusion=occlusion,
+            inattentive_share=inattentive, occlusion=occlusion, fleet=registry.fleet,
         )
         if "realistic" in (mode, traffic):
             check_fitted_domains(registry, out.fitted_uses(), "grade_pct", mu)
@@ -269,9 +272,15 @@ class DepartureSettings:
 
 
 def make_registry(config: Mapping[str, Any]) -> LimitsRegistry:
-    """The limits of ``config``: its ``limits_files`` under its ``acceleration_model`` (ConfigError naming
-    the key)."""
-    return LimitsRegistry(config["limits_files"], check_model(config["acceleration_model"]))
+    """The limits of ``config``: its ``limits_files`` and the files of its ``categories`` under its
+    ``acceleration_model`` (ConfigError naming the key)."""
+    return LimitsRegistry(config["limits_files"], check_model(config["acceleration_model"]),
+                          parse_categories(config["categories"]))
+
+
+def _fitted_high(registry: LimitsRegistry) -> Callable[[VehicleCategory], float]:
+    """The top of a category's fitted load domain in ``registry`` [kg] (``ego_load_kg: "random"``, realistic)."""
+    return lambda cat: float(registry.limits(cat.limits_key).domain("load_kg")[1])
 
 
 def check_config_keys(config: Any) -> Mapping[str, Any]:
@@ -291,45 +300,6 @@ def _nominal_range(value: Any) -> tuple[float, float]:
 def _manoeuvres(value: Any) -> tuple[str, ...]:
     manoeuvre = choice("manoeuvre", value, (*MANOEUVRES, "random"))
     return MANOEUVRES if manoeuvre == "random" else (manoeuvre,)
-
-
-def _parse_ego(cat_spec: Any, load_spec: Any, registry: LimitsRegistry, mode: str) -> CategoryChoice:
-    """``ego_category`` (a name or shares) with ``ego_load_kg`` (number, [low, high] or "random")."""
-    if isinstance(cat_spec, str):
-        shares = {cat_spec: 1.0}
-    elif isinstance(cat_spec, Mapping) and cat_spec:
-        shares = {get_category(k, f"ego_category.{key_text(k)}").name:
-                  real(f"ego_category.{key_text(k)}", v, 0.0, MAX_SHARE) for k, v in cat_spec.items()}
-    else:
-        raise ConfigError("ego_category", f"must be 'V1'|'V2'|'V3' or {{'V1': p, ...}}, got {show(cat_spec)}")
-    random_load = isinstance(load_spec, str) and load_spec == "random"
-    names, probs, loads = [], [], []
-    for name, p in shares.items():
-        cat = get_category(name, "ego_category")
-        if random_load:
-            hi = cat.max_load_kg
-            if mode == "realistic" and p > 0:
-                hi = min(hi, registry.limits(cat.limits_key).domain("load_kg")[1])
-            load = LoadDistribution(0.0, hi)
-        else:
-            load = parse_load("ego_load_kg", load_spec, cat)
-        names.append(cat.name)
-        probs.append(p)
-        loads.append(load)
-    total = sum(probs)
-    if total <= 0:
-        raise ConfigError("ego_category", "the probabilities sum to zero")
-    return CategoryChoice(tuple(names), tuple(p / total for p in probs), tuple(loads))
-
-
-def _traffic_mix(spec: Any) -> CategoryChoice:
-    """Shares or ``{"share": p, "load_kg": ...}`` per category; a bare share gets the default loads."""
-    if not isinstance(spec, Mapping):
-        raise ConfigError("traffic_mix", f"must be a mapping keyed by category, got {show(spec)}")
-    return parse_traffic_mix({
-        k: (v if isinstance(v, Mapping)
-            else {"share": v, "load_kg": DEFAULT_TRAFFIC_MIX.get(k, {}).get("load_kg", 0.0)})
-        for k, v in spec.items()})
 
 
 def _features(spec: Any) -> tuple[str, ...]:

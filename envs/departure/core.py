@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from envs.accel_limits import LimitsRegistry
 from envs.bounds import VehicleBound
-from envs.categories import CATEGORIES, VehicleCategory
+from envs.categories import VehicleCategory
 from envs.departure.arrivals import (
     NEED_ROOM,
     PLACED,
@@ -136,6 +136,7 @@ from envs.departure.state import (
     RLOAD,
     RLV,
     RMAXLOAD,
+    RROW,
     RS,
     RS0,
     RT,
@@ -150,9 +151,7 @@ from envs.departure.state import (
     SIGNAL,
     SIM_HZ,
     START_FRONT,
-    TFILE0,
     TIME,
-    TKIND0,
     TRAFFIC_CRASHES,
     TTC,
     TURN,
@@ -610,8 +609,11 @@ class DepartureCore:
         def describe(c: VehicleCategory, load_kg: float) -> Descriptor:
             return self.descriptor(registry, c, load_kg, traffic_realistic, st.surface_mu)
 
+        def bound_file(c: VehicleCategory) -> tuple[int, int]:
+            return self.bank.file(vehicle_limits(registry, c, traffic_realistic), st.surface_mu)
+
         arrivals = PriorityArrivals(rng, st.mix, st.traffic_speed_mps, flow, TrafficParams(), st.inattentive_share,
-                                    state, b)
+                                    state, b, bound_file=bound_file)
         route = make_route(route_name)
         self._write_episode(b, st, route, route_name, grade, signal, len(queue))
         self._write_profile(b, *route.grade_points(grade))
@@ -623,9 +625,6 @@ class DepartureCore:
         arrivals.start()
         for k in range(2):
             arrivals.draw_records(k, first_records(flow))
-        for name, c in CATEGORIES.items():  # the priority traffic's bound kind and file per category
-            kind, file = self.bank.file(vehicle_limits(registry, c, traffic_realistic), st.surface_mu)
-            state.env_i[b, TKIND0 + CATEGORY_INDEX[name]], state.env_i[b, TFILE0 + CATEGORY_INDEX[name]] = kind, file
         self._populate(b, arrivals, flow > 0.0)
         finish_reset(state.arrays, *self.bank.arrays(), b, self.codes, self.vehicles_per_lane, self.obs[b],
                      self.info_rows[b])
@@ -681,15 +680,17 @@ class DepartureCore:
     def _write_vehicle(self, b: int, slot: int, route: Route, cat: VehicleCategory, load_kg: float,
                        descriptor: Descriptor) -> None:
         """Route vehicle ``slot`` of row ``b``: its category, load, bound and conflict areas, at rest."""
+        row = self.state.category_row(cat)
         r, g = self.state.rv_f[b, slot], self.state.rv_i[b, slot]
         r[:] = 0.0
         g[:] = 0
-        c = self.state.cats[CATEGORY_INDEX[cat.name]]
+        c = self.state.cats[row]
         r[RLOAD], r[RLEN], r[RWID], r[RBRAKE], r[RMAXLOAD] = load_kg, cat.length_m, cat.width_m, \
             cat.brake_decel_mps2, cat.max_load_kg
         r[RACC], r[RDEC], r[RT], r[RS0] = c[C_ACC], c[C_DEC], c[C_T], c[C_S0]
         kind, file, k0, k1, w = descriptor
-        g[RCAT], g[RBKIND], g[RBFILE], g[RBK0], g[RBK1], r[RBW] = CATEGORY_INDEX[cat.name], kind, file, k0, k1, w
+        g[RCAT], g[RBKIND], g[RBFILE], g[RBK0], g[RBK1], r[RBW] = CATEGORY_INDEX[cat.base_name], kind, file, k0, k1, w
+        g[RROW] = row
         for f in COMMIT_FIELDS:
             r[f] = math.inf
         for k, area in enumerate(conflict_areas(route, cat.length_m, cat.width_m)):

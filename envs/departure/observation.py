@@ -6,7 +6,8 @@ Layout (in this order; every block is always present except the switchable ego f
    *Onboard* (on by default: what the driver of that vehicle knows): ``speed`` v / 20 m/s;
    ``applied_acceleration`` a / 5 m/s² (felt); ``last_command`` command / 5 m/s² (the pedal; under
    ``action_mapping: feasible`` it is u x a_max, so it then carries the bound); ``grade`` grade_pct /
-   10 %; ``category`` one-hot (V1, V2, V3); ``load`` load / category max load.
+   10 %; ``category`` one-hot (V1, V2, V3; a user category, config ``categories``: its
+   ``base_category``'s); ``load`` load / category max load.
    *Privileged* (off by default: only the simulator knows it): ``a_max`` the exact current upper
    acceleration bound / 5 m/s². In stock mode it is the constant 5 m/s² -> 1, so a policy that sees
    it meets under realistic limits a value it never saw in stock training (an observation artefact).

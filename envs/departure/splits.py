@@ -5,8 +5,8 @@ of the env config (:data:`SCENARIO_KEYS`: limits and their model, control, manoe
 loads, grades, flows, traffic mix and speed, queue, duration, signal timing, simulation frequency,
 friction, driver inattention, sight obstruction), so that a change of the env's defaults never
 changes a split; a split never sets the keys of a policy's interface (:data:`POLICY_KEYS`: the
-spaces, the action map, the policy frequency), the reward weights or ``limits_files``. The config key
-``split`` applies a split's settings as defaults *underneath* the keys given explicitly:
+spaces, the action map, the policy frequency), the reward weights, ``limits_files`` or ``categories``.
+The config key ``split`` applies a split's settings as defaults *underneath* the keys given explicitly:
 ``gym.make(ENV_ID, config={"split": "hard"})`` is the hard split, and
 ``config={"split": "hard", "grade_pct": 0.0}`` is the hard split on the level (no longer the
 official one). A split's ``version`` grows whenever its settings change; results are comparable at
@@ -58,7 +58,7 @@ SEED_STREAM_KEY = 0x5EED
 POLICY_KEYS = ("action_type", "action_mapping", "nominal_acceleration_range_mps2", "observation_features",
                "vehicles_per_lane", "policy_frequency")
 #: config keys every split sets: the scenario (all keys of the env config but the interface, the reward
-#: weights, ``limits_files`` and ``split`` itself; a test keeps this list complete)
+#: weights, ``limits_files``, ``categories`` and ``split`` itself; a test keeps this list complete)
 SCENARIO_KEYS = ("acceleration_limits", "traffic_acceleration_limits", "acceleration_model", "control", "manoeuvre",
                  "ego_category", "ego_load_kg", "grade_pct", "traffic_flow_vph", "traffic_mix", "traffic_speed_mps",
                  "queue_length", "duration_s", "signal_wait_s", "simulation_frequency", "surface_mu",

@@ -16,18 +16,24 @@ plain arrays.
   0 .. :data:`QUEUE_SLOTS` - 1 (front first, ``env_i[b, QN]`` of them) and the ego in slot :data:`EGO`;
 * **episode** (``env_f``, ``env_i``): settings of the running episode, clock, signal, metrics;
 * **grade profile** of the ego's route (``gp``: episode, (s, grade), point);
-* **categories** (``cats``: category index of :data:`envs.departure.traffic.CATEGORY_INDEX`, field): their
-  sizes, IDM parameters, brake capability and largest load, passed as data so that no kernel compiles them in.
+* **categories** (``cats``: row, field): their sizes, IDM parameters, brake capability and largest load, passed
+  as data so that no kernel compiles them in. Rows 0, 1, 2 are V1, V2, V3
+  (:data:`envs.departure.traffic.CATEGORY_INDEX`); a user category (config ``categories``) gets the next row
+  when the batch first meets it (:meth:`BatchState.category_row`; :attr:`BatchState.categories` holds the
+  category of each row).
 
 Capacities (vehicles per lane, records per lane) grow on demand (:meth:`BatchState.ensure_capacity`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from envs.categories import CATEGORIES, VehicleCategory
 
 # ---------------------------------------------------------------- the arrays of the tuple
 PV_F, PV_I, LN_I, LN_F, RC_F, RC_I, RV_F, RV_I, ENV_F, ENV_I, GP, CATS = range(12)
@@ -54,9 +60,10 @@ LN_NF = 2
 #: float fields: load [kg], desired speed [m/s], reaction time [s], headway behind the record before [s]
 R_LOAD, R_V0, R_REACT, R_H = range(4)
 RC_NF = 4
-#: int fields: category, inattentive, entered the lane
-R_CAT, R_INATT, R_ENTERED = range(3)
-RC_NI = 3
+#: int fields: category row, inattentive, entered the lane, bound kind and file of its category under the
+#: episode's traffic limits (:mod:`envs.departure.bound_tables`)
+R_CAT, R_INATT, R_ENTERED, R_KIND, R_FILE = range(5)
+RC_NI = 5
 
 # ---------------------------------------------------------------- route vehicles (queue and ego)
 QUEUE_SLOTS = 4
@@ -74,9 +81,11 @@ RV_NF = 29
 AREA_FIELDS = (ENTRY0, ENTRY1)
 COMMIT_FIELDS = (COMMIT0, COMMIT1)
 CLEAR_FIELDS = (CLEAR0, CLEAR1)
-#: int fields: category, departed (queue), bound kind, file, k0, k1, conflict kind with each lane
-RCAT, DEPARTED, RBKIND, RBFILE, RBK0, RBK1, KIND0, KIND1 = range(8)
-RV_NI = 8
+#: int fields: observed category (the index of :data:`envs.departure.traffic.CATEGORY_INDEX` of its base
+#: category: a user category is observed as the shipped one it is built on), departed (queue), bound kind, file,
+#: k0, k1, conflict kind with each lane, category row
+RCAT, DEPARTED, RBKIND, RBFILE, RBK0, RBK1, KIND0, KIND1, RROW = range(9)
+RV_NI = 9
 
 # ---------------------------------------------------------------- episode
 #: float fields: time [s], frame [s], duration [s], green at [s], major yellow at [s], nominal map of u = -1 and
@@ -97,12 +106,10 @@ PET_FIELDS = (PET_IN0, PET_IN1)
 #: int fields: signal variant, feasible action map, occlusion, frames per step, simulation frequency [Hz],
 #: frames so far, manoeuvre index, turn, queue vehicles, yellow decided, crashed, red-light violation, arrived,
 #: traffic crashes, hard and severe braking events, committed, short lag accepted, at bound, PET seen after
-#: per lane, grade-profile points, the arrival records ran out (a bug if set), the priority traffic's bound kind and
-#: file per category (:mod:`envs.departure.bound_tables`)
+#: per lane, grade-profile points, the arrival records ran out (a bug if set)
 (SIGNAL, FEASIBLE, OCC, FPS, SIM_HZ, FRAMES, MANOEUVRE, TURN, QN, YELLOW_DONE, CRASHED, RLV, ARRIVED,
- TRAFFIC_CRASHES, HARD, SEVERE, COMMITTED, SHORT_LAG, AT_BOUND, PET_SEEN0, PET_SEEN1, GP_N, EXHAUSTED,
- TKIND0, TKIND1, TKIND2, TFILE0, TFILE1, TFILE2) = range(29)
-ENV_NI = 29
+ TRAFFIC_CRASHES, HARD, SEVERE, COMMITTED, SHORT_LAG, AT_BOUND, PET_SEEN0, PET_SEEN1, GP_N, EXHAUSTED) = range(23)
+ENV_NI = 23
 #: the most points of the ego's grade profile (a turn's: its first, ten on the arc, its last)
 GP_MAX = 12
 
@@ -110,6 +117,16 @@ GP_MAX = 12
 #: float fields: length, width [m], IDM a, b [m/s²], T [s], s0 [m], brake capability [m/s²], largest load [kg]
 C_LEN, C_WID, C_ACC, C_DEC, C_T, C_S0, C_BRAKE, C_MAXLOAD = range(8)
 CAT_NF = 8
+#: the categories of the first rows of ``cats``, in row order
+SHIPPED_ROWS = ("V1", "V2", "V3")
+
+
+def category_fields(cat: VehicleCategory) -> list[float]:
+    """The row of ``cat`` in ``cats``: the fields ``C_*``."""
+    idm = cat.idm
+    return [cat.length_m, cat.width_m, idm.comfort_acc_mps2, idm.comfort_decel_mps2, idm.time_headway_s,
+            idm.jam_gap_m, cat.brake_decel_mps2, cat.max_load_kg]
+
 
 #: initial capacities: vehicles per lane (a 300 m lane holds at most ~55 vehicles, bumper to bumper 2 m
 #: apart), records per lane
@@ -121,9 +138,14 @@ class BatchState:
     """The arrays of ``n`` episodes (module docstring); :attr:`arrays` is the tuple the kernels take."""
 
     def __init__(self, n: int, cats: NDArray[np.float64], vehicles: int = INITIAL_VEHICLES,
-                 records: int = INITIAL_RECORDS) -> None:
+                 records: int = INITIAL_RECORDS, categories: Sequence[VehicleCategory] | None = None) -> None:
         self.n = n
         self.cats = np.ascontiguousarray(cats, dtype=np.float64)
+        #: the category of each row of ``cats`` (default: the shipped ones, :data:`SHIPPED_ROWS`)
+        self.categories: list[VehicleCategory] = (
+            [CATEGORIES[name] for name in SHIPPED_ROWS] if categories is None else list(categories))
+        if len(self.categories) != self.cats.shape[0]:
+            raise ValueError(f"{len(self.categories)} categories for {self.cats.shape[0]} rows of cats")
         self.pv_f = np.zeros((n, 2, vehicles, PV_NF))
         self.pv_i = np.zeros((n, 2, vehicles, PV_NI), dtype=np.int64)
         self.ln_i = np.zeros((n, 2, LN_NI), dtype=np.int64)
@@ -141,6 +163,16 @@ class BatchState:
     def _pack(self) -> None:
         self.arrays = (self.pv_f, self.pv_i, self.ln_i, self.ln_f, self.rc_f, self.rc_i, self.rv_f, self.rv_i,
                        self.env_f, self.env_i, self.gp, self.cats)
+
+    def category_row(self, cat: VehicleCategory) -> int:
+        """The row of ``cat`` in ``cats``: a category equal to a row's has that row; a new one is appended."""
+        for row, known in enumerate(self.categories):
+            if known == cat:
+                return row
+        self.categories.append(cat)
+        self.cats = np.ascontiguousarray(np.vstack([self.cats, [category_fields(cat)]]), dtype=np.float64)
+        self._pack()
+        return len(self.categories) - 1
 
     @property
     def vehicle_capacity(self) -> int:

@@ -111,10 +111,12 @@ from envs.departure.state import (
     RLEN,
     RLO,
     RLOAD,
+    RROW,
     RS,
     RV,
     RWID,
     S0,
+    SHIPPED_ROWS,
     TURN,
     V0,
     WID,
@@ -126,6 +128,7 @@ from envs.departure.state import (
     S,
     T,
     V,
+    category_fields,
 )
 
 #: brake reaction time of priority drivers [s], uniform per vehicle: Green (2000), "How long does it
@@ -155,8 +158,9 @@ STOCK_TRAFFIC_ACC_MPS2 = 6.0
 #: route coordinate of the front bumper beyond the stop line at which a minor actor counts as
 #: committed to the junction [m] — ESTIMATE (a visible creep past the line)
 COMMIT_BEYOND_STOP_LINE_M = 0.5
-#: index of each category in the one-hot observation and the traffic arrays
-CATEGORY_INDEX = {"V1": 0, "V2": 1, "V3": 2}
+#: index of each shipped category in the one-hot observation and its row in the traffic arrays (a user
+#: category is observed as its base category, and has a row of its own, :meth:`BatchState.category_row`)
+CATEGORY_INDEX = {name: row for row, name in enumerate(SHIPPED_ROWS)}
 #: the category names by index
 CATEGORY_NAMES = tuple(sorted(CATEGORY_INDEX, key=CATEGORY_INDEX.__getitem__))
 #: the minor-road actors one lane reacts to per frame: the queue and the ego
@@ -187,14 +191,9 @@ class TrafficParams:
 
 
 def category_table() -> NDArray[np.float64]:
-    """Per category (rows in :data:`CATEGORY_INDEX` order): the fields ``C_*`` of :mod:`envs.departure.state`."""
-    rows = []
-    for name in CATEGORY_NAMES:
-        cat = CATEGORIES[name]
-        idm = cat.idm
-        rows.append([cat.length_m, cat.width_m, idm.comfort_acc_mps2, idm.comfort_decel_mps2, idm.time_headway_s,
-                     idm.jam_gap_m, cat.brake_decel_mps2, cat.max_load_kg])
-    return np.asarray(rows, dtype=np.float64)
+    """Per shipped category (rows in :data:`CATEGORY_INDEX` order): the fields ``C_*`` of
+    :mod:`envs.departure.state`."""
+    return np.asarray([category_fields(CATEGORIES[name]) for name in CATEGORY_NAMES], dtype=np.float64)
 
 
 # ---------------------------------------------------------------- IDM
@@ -600,7 +599,8 @@ class LaneTraffic:
     react = property(lambda self: self._f(REACT), doc="reaction time [s]")
     load = property(lambda self: self._f(LOAD), doc="load [kg]")
     lo = property(lambda self: self._f(LO), doc="braking bound [m/s²] (flat major road: constant per vehicle)")
-    cat = property(lambda self: self._i(CAT), doc="category index (0 V1, 1 V2, 2 V3)")
+    cat = property(lambda self: self._i(CAT), doc="category row (0 V1, 1 V2, 2 V3, then user categories: "
+                                                   "``BatchState.categories``)")
     go = property(lambda self: self._i(GO).astype(bool), doc="signal variant: decided to run the yellow")
     inattentive = property(lambda self: self._i(INATT).astype(bool),
                            doc="slow reaction and weak braking toward minor-road actors (``inattentive_share``)")
@@ -623,7 +623,7 @@ class LaneTraffic:
         """Each vehicle's bound under the episode's traffic limits (None: stock)."""
         if self._owner is None:
             return [None] * self.n
-        return [self._owner.traffic_bound(CATEGORIES[CATEGORY_NAMES[int(c)]], float(m))
+        return [self._owner.traffic_bound(self._state.categories[int(c)], float(m))
                 for c, m in zip(self.cat, self.load, strict=True)]
 
     def append(self, s_m: float, v_mps: float, cat: VehicleCategory, cat_index: int, load_kg: float,
@@ -695,11 +695,12 @@ class RouteVehicle:
 
     @property
     def cat_index(self) -> int:
+        """The index of its category's one-hot (:data:`CATEGORY_INDEX`; a user category: its base category's)."""
         return int(self._state.rv_i[self._b, self._slot, RCAT])
 
     @property
     def category(self) -> VehicleCategory:
-        return CATEGORIES[CATEGORY_NAMES[self.cat_index]]
+        return self._state.categories[int(self._state.rv_i[self._b, self._slot, RROW])]
 
     @property
     def areas(self) -> tuple[ConflictArea | None, ...]:

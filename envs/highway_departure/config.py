@@ -24,10 +24,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from dynamics.errors import ConfigError
-from envs.accel_limits import LimitsRegistry, check_model
+from envs.accel_limits import LimitsRegistry
 from envs.checks import boolean, known_keys, show
 from envs.highway_config import COMMON_CHECKS, check_action_config, check_observation
-from envs.highway_departure.shared import DEFAULT_CONFIG, DepartureSettings, split_config
+from envs.highway_departure.shared import DEFAULT_CONFIG, DepartureSettings, fast_registry, split_config
 
 #: the default observation type: the fast env's vector (:mod:`envs.highway_departure.observation`)
 DEPARTURE_OBSERVATION = "DepartureObservation"
@@ -123,8 +123,9 @@ class HighwayDepartureSettings:
 
 
 def make_registry(config: Mapping[str, Any]) -> LimitsRegistry:
-    """The limits of ``config``: its ``limits_files`` under its ``acceleration_model`` (ConfigError naming the key)."""
-    return LimitsRegistry(config["limits_files"], check_model(config["acceleration_model"]))
+    """The limits of ``config``: its ``limits_files`` and the files of its ``categories`` under its
+    ``acceleration_model``, as the fast env's (:func:`envs.departure.config.make_registry`)."""
+    return fast_registry(config)
 
 
 def _refuse_explicit(keys: tuple[str, ...], explicit: Collection[str], kind: str, value: Mapping[str, Any]) -> None:

@@ -159,7 +159,7 @@ class HighwayDepartureEnv(AbstractEnv):
         explicit = {**self._explicit, **copy.deepcopy(update)}
         candidate = compose(explicit)
         registry = self._registry
-        if {"limits_files", "acceleration_model", "split"} & set(update):
+        if {"limits_files", "categories", "acceleration_model", "split"} & set(update):
             registry = make_registry(candidate)
         settings = HighwayDepartureSettings.parse(candidate, registry, explicit)
         if candidate["offscreen_rendering"] is None:

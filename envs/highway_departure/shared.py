@@ -17,6 +17,7 @@ from envs.departure.config import (
     DepartureSettings,
     RewardWeights,
 )
+from envs.departure.config import make_registry as fast_registry
 from envs.departure.metrics import (
     HARD_BRAKING_MPS2,
     SEVERE_BRAKING_MPS2,
@@ -68,6 +69,6 @@ __all__ = [
     "MAJOR_STOP_OFFSET_M", "MANOEUVRES", "MERGE", "NONE", "OBS_BOUND", "POLICY_KEYS", "QUEUE_GAP_MARGIN_S",
     "REACTION_TIME_RANGE_S", "RIGHT_TURN_RADIUS_M", "SEVERE_BRAKING_MPS2", "SPLITS", "STOCK_EGO_ACC_MPS2",
     "STOCK_TRAFFIC_ACC_MPS2", "STOP_LINE_Y_M", "YELLOW_STOP_DECEL_MPS2", "DepartureSettings", "EpisodeMetrics",
-    "Occlusion", "RewardWeights", "SignalTiming", "StepTally", "TrafficParams", "draw_training_seed",
+    "Occlusion", "RewardWeights", "SignalTiming", "StepTally", "TrafficParams", "draw_training_seed", "fast_registry",
     "observation_size", "seed_stream", "split_config", "step_reward",
 ]

@@ -190,7 +190,8 @@ class RouteVehicleMixin:
 
     @property
     def cat_index(self) -> int:
-        return CATEGORY_INDEX[self.category.name]
+        """The index of the category's one-hot (a user category: its base category's)."""
+        return CATEGORY_INDEX[self.category.base_name]
 
     @property
     def front_m(self) -> float:
@@ -389,7 +390,7 @@ class PriorityVehicle(BoundedIDMVehicle):
         self.lane_index = self.target_lane_index = MAJOR_LANES[context.lane]
         self.lane = self.road.network.get_lane(self.lane_index)
         self.route = [self.lane_index]
-        self.color = CATEGORY_COLOURS[category.name]
+        self.color = CATEGORY_COLOURS[category.base_name]
         self.s_lane_m = float(major_lane_s(self.lane_k, float(self.position[0])))
 
     @property

@@ -85,3 +85,18 @@ def test_the_installed_set_imports_without_version_warnings(installed: tuple[Pat
     code = "import libsumo, pyarrow, gymnasium, highway_env, stable_baselines3, rliable.library, envs, agents"
     out = _run([str(bin_dir / "python"), "-W", "error::UserWarning", "-c", code], work)
     assert "Warning" not in out.stdout + out.stderr, out.stdout + out.stderr
+
+
+def test_a_traffic_mix_preset_from_the_wheel(installed: tuple[Path, Path]) -> None:
+    """The presets are package data: a preset by name works outside the source tree, in every env."""
+    bin_dir, work = installed
+    code = ("import gymnasium as gym, envs\n"
+            "from dynamics.traffic_mix import traffic_mix\n"
+            "assert traffic_mix('norway_all_roads')['N1'] > 0\n"
+            "mix = {'preset': 'norway_all_roads', 'as': {'N1': 'V2', 'N3': 'V3', 'M3': None}}\n"
+            "ids = [i for i in gym.registry if i.startswith('maxaccel/')]\n"
+            "for i in ids:\n"
+            "    env = gym.make(i, config={'traffic_mix': mix}); env.reset(seed=0); env.close()\n"
+            "print(len(ids))\n")
+    out = _run([str(bin_dir / "python"), "-c", code], work)
+    assert int(out.stdout.strip()) >= 4

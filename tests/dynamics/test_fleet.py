@@ -127,6 +127,27 @@ def test_packaged_traffic_mix_presets_load_and_sum_to_one():
         traffic_mix("urban")
 
 
+def test_the_presets_are_package_data_and_an_override_is_read(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    """The presets ship in the wheel (dynamics/data/traffic_mix.yaml, matched by pyproject's package-data; the
+    installed wheel itself: tests/agents/test_install_wheel.py); MAXACCEL_TRAFFIC_MIX points elsewhere."""
+    import fnmatch
+    import tomllib
+    from importlib import resources
+
+    from dynamics.traffic_mix import PACKAGED_PRESETS, default_presets_path
+
+    repo = Path(__file__).resolve().parents[2]
+    monkeypatch.delenv("MAXACCEL_TRAFFIC_MIX", raising=False)
+    assert default_presets_path() == PACKAGED_PRESETS == repo / "dynamics" / "data" / "traffic_mix.yaml"
+    assert resources.files("dynamics.data").joinpath("traffic_mix.yaml").is_file()
+    globs = tomllib.loads((repo / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["dynamics"]
+    assert any(fnmatch.fnmatch(PACKAGED_PRESETS.relative_to(repo / "dynamics").as_posix(), g) for g in globs)
+    mine = tmp_path / "mine.yaml"
+    mine.write_text(yaml.safe_dump({"presets": {"cars_only": {"quantity": "share", "shares": {"V1": _entry(1.0)}}}}))
+    monkeypatch.setenv("MAXACCEL_TRAFFIC_MIX", str(mine))
+    assert list(load_traffic_mix_presets()) == ["cars_only"]
+
+
 def _entry(value: Any, source: Any = "a table") -> dict[str, Any]:
     return {"value": value, "source": source}
 

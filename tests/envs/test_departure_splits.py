@@ -32,7 +32,8 @@ def make(**config):
 
 
 def test_every_split_sets_exactly_the_scenario_keys_and_no_interface_key():
-    assert set(SCENARIO_KEYS) | set(POLICY_KEYS) | {"reward", "limits_files", "split"} == set(DEFAULT_CONFIG)
+    assert set(SCENARIO_KEYS) | set(POLICY_KEYS) | {"reward", "limits_files", "categories", "split"} == set(
+        DEFAULT_CONFIG)
     assert not set(SCENARIO_KEYS) & set(POLICY_KEYS)
     for split in SPLITS.values():
         assert tuple(sorted(split.overrides)) == tuple(sorted(SCENARIO_KEYS)), split.name

@@ -31,7 +31,7 @@ INTERSECTION, HIGHWAY = "maxaccel/Intersection-v0", "maxaccel/HighwayFast-v0"
 HIGHWAY_FAMILY = (INTERSECTION, HIGHWAY)
 #: the concepts every maxaccel env has, under the same key names and value forms
 SHARED_KEYS = ("acceleration_limits", "traffic_acceleration_limits", "acceleration_model", "limits_files",
-               "ego_category", "ego_load_kg", "grade_pct", "surface_mu", "traffic_mix")
+               "categories", "ego_category", "ego_load_kg", "grade_pct", "surface_mu", "traffic_mix")
 
 
 def _one_line(err: ConfigError) -> str:

@@ -1,8 +1,9 @@
 # Traffic-mix presets: the share of each vehicle category in traffic (vehicle-kilometres), from published
-# traffic statistics. Read by dynamics.traffic_mix.load_traffic_mix_presets(); the format is in that
-# module's docstring. Every number carries its source. Categories: V1 petrol car, V2 diesel car,
-# V3 articulated HGV (tractor-semitrailer), N1 van (goods vehicle <= 3.5 t), N3 two-axle rigid lorry
-# (N2/N3), M3 bus/coach.
+# traffic statistics. Read by dynamics.traffic_mix.load_traffic_mix_presets() (package data: it ships in the
+# wheel); the format is in that module's docstring. Every number carries its source. The environments take a
+# preset by name: config traffic_mix "norway_all_roads" (envs.categories.parse_traffic_mix). Categories:
+# V1 petrol car, V2 diesel car, V3 articulated HGV (tractor-semitrailer), N1 van (goods vehicle <= 3.5 t),
+# N3 two-axle rigid lorry (N2/N3), M3 bus/coach.
 #
 # Only a national, all-roads mix could be sourced in this session (2026-12-15): the by-road-class tables
 # (UK DfT TRA0104, BASt counting stations) are spreadsheets whose numbers were not readable through the
