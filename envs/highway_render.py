@@ -6,6 +6,7 @@ pygame is imported inside the function only, as highway-env's renderer does at r
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 from envs.bounded_vehicle import CATEGORY_COLOURS, EGO_COLOUR
@@ -19,15 +20,17 @@ TEXT_COLOUR = (10, 10, 10)
 BACKGROUND = (255, 255, 255)
 
 
-def draw_legend(surface: Any, ego_text: str, categories: bool) -> None:
-    """One line at the top left: the ego's swatch with ``ego_text`` and, if ``categories`` (the traffic has
-    realistic limits, so its vehicles carry their category's colour), a swatch per category."""
+def draw_legend(surface: Any, ego_text: str, categories: bool,
+                extra: Sequence[tuple[tuple[int, int, int], str]] = ()) -> None:
+    """One line at the top left: the ego's swatch with ``ego_text``, the ``extra`` (colour, text) swatches and, if
+    ``categories`` (the traffic has realistic limits, so its vehicles carry their category's colour), a swatch per
+    category."""
     import pygame
 
     if not pygame.font.get_init():
         pygame.font.init()
     font = pygame.font.Font(None, LEGEND_FONT_PX)
-    entries = [(EGO_COLOUR, ego_text)]
+    entries = [(EGO_COLOUR, ego_text), *extra]
     if categories:
         entries += list((colour, name) for name, colour in CATEGORY_COLOURS.items())
     x = 5

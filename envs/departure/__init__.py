@@ -16,9 +16,11 @@ the vector env a batch of many. One module per job:
 :mod:`~.queue`                the minor-road queue ahead of the ego
 :mod:`~.bound_tables`         a_max and the braking bound inside the frame loop, from the coefficient files
 :mod:`~.observation`          the observation vector
+:mod:`~.kinematics`           highway-env's ``Kinematics`` observation from the core's arrays
+:mod:`~.actions`              the action types: the env's own and highway-env's longitudinal ones
 :mod:`~.metrics`              episode metrics, safety measures and the per-step reward
 :mod:`~.splits`               the official splits and the seed spaces
-:mod:`~.render`               ``rgb_array`` top view
+:mod:`~.render`               ``rgb_array`` top view and the ``human`` window
 :mod:`~.jit`                  the kernels' decorator and their on-disk cache
 ============================  ===========================================================================
 """

@@ -27,7 +27,10 @@ from envs.categories import (
     parse_load,
     parse_traffic_mix,
 )
-from envs.checks import boolean, choice, integer, interval, key_text, mapping, real, show
+from envs.checks import boolean, choice, integer, interval, key_text, known_keys, real, show
+from envs.departure.actions import DEPARTURE_ACTION, ActionSpec, check_action_type
+from envs.departure.actions import DISCRETE_LEVELS as DISCRETE_LEVELS
+from envs.departure.kinematics import DEPARTURE_OBSERVATION, KinematicsSpec, parse_observation
 from envs.departure.observation import EGO_FEATURES, FEATURE_PRESETS, parse_features
 from envs.departure.road import (
     APPROACH_LENGTH_M,
@@ -43,8 +46,6 @@ from envs.grade import GRADE_RANGE_PCT
 #: stock-mode ego bound and default nominal range [m/s²]: highway-env 1.12.1 ContinuousAction
 #: ``acceleration_range`` default (-5, 5) (envs/common/action.py)
 STOCK_EGO_ACC_MPS2 = 5.0
-#: discrete action levels u (mapped like the continuous action): brake, ease, hold, half, full — design choice
-DISCRETE_LEVELS = (-1.0, -0.5, 0.0, 0.5, 1.0)
 #: highest accepted traffic flow per lane [veh/h]: the HCM base saturation flow
 MAX_FLOW_VPH = 1800.0
 #: accepted priority desired speeds [m/s]: design range of the scene (3 m/s: crawling; 30 m/s =
@@ -147,6 +148,9 @@ DEFAULT_CONFIG: dict[str, Any] = {
     "traffic_acceleration_limits": "same",
     "acceleration_model": DEFAULT_MODEL,
     "control": "stop_sign",
+    # the action: "DepartureAction" (the env's own: action_type, action_mapping, nominal_acceleration_range_mps2)
+    # or highway-env's ContinuousAction, DiscreteAction, DiscreteMetaAction (envs.departure.actions)
+    "action": {"type": DEPARTURE_ACTION},
     "action_type": "continuous",
     "action_mapping": "nominal",
     "nominal_acceleration_range_mps2": [-STOCK_EGO_ACC_MPS2, STOCK_EGO_ACC_MPS2],
@@ -160,6 +164,9 @@ DEFAULT_CONFIG: dict[str, Any] = {
     "traffic_mix": {"V1": 0.55, "V2": 0.35, "V3": 0.10},
     "traffic_speed_mps": TrafficParams().desired_speed_mps,
     "queue_length": 0,
+    # the observation: "DepartureObservation" (the env's own vector: observation_features, vehicles_per_lane) or
+    # highway-env's Kinematics (envs.departure.kinematics)
+    "observation": {"type": DEPARTURE_OBSERVATION},
     # observation: the "onboard" preset, what the driver knows; "privileged" adds a_max
     "observation_features": "onboard",
     "vehicles_per_lane": 3,
@@ -180,8 +187,12 @@ DEFAULT_CONFIG: dict[str, Any] = {
     # apply underneath the keys given explicitly
     "split": None,
 }
-#: config keys that change the spaces: not accepted by set_conditions
-SPACE_KEYS = ("action_type", "observation_features", "vehicles_per_lane")
+#: config keys that change the spaces: not accepted by set_conditions (``configure`` and ``config.update`` take them
+#: at the single env's next reset, which rebuilds its spaces)
+SPACE_KEYS = ("observation", "action", "action_type", "observation_features", "vehicles_per_lane")
+#: ``ContinuousAction`` / ``DiscreteAction`` keys this env refuses (highway-env accepts them): the speed clip of
+#: ``speed_range`` is not modelled, and ``steering_range`` has no effect (steering follows the route)
+UNSUPPORTED_ACTION_KEYS = ("speed_range", "steering_range")
 
 
 @dataclass(frozen=True)
@@ -214,13 +225,20 @@ class DepartureSettings:
     surface_mu: float  #: peak tyre-road friction coefficient [-]
     inattentive_share: float  #: probability that a priority driver is inattentive [-]
     occlusion: Occlusion | None  #: the buildings at the minor approach (None: clear sight)
+    #: ``observation``: highway-env's Kinematics (None: the env's own vector, ``features``, ``vehicles_per_lane``)
+    kinematics: KinematicsSpec | None
+    action: ActionSpec  #: ``action`` with ``action_type``, ``action_mapping``, the nominal range
 
     @staticmethod
-    def parse(config: Mapping[str, Any], registry: LimitsRegistry) -> DepartureSettings:
+    def parse(config: Mapping[str, Any], registry: LimitsRegistry,
+              explicit: Mapping[str, Any] | None = None) -> DepartureSettings:
         """Validate ``config`` (all keys of :data:`DEFAULT_CONFIG`); ConfigError naming the first bad key.
 
-        ``registry``: the limits of ``config`` (:func:`make_registry`, which checks ``acceleration_model``)."""
+        ``registry``: the limits of ``config`` (:func:`make_registry`, which checks ``acceleration_model``);
+        ``explicit``: the keys given by the user (a key of the env's own observation or action alongside a
+        highway-env type is refused, :mod:`envs.departure.actions`)."""
         check_config_keys(config)
+        explicit = {} if explicit is None else explicit
         mode = check_mode(config["acceleration_limits"])
         traffic = traffic_mode(config["traffic_acceleration_limits"], mode)
         control = choice("control", config["control"], ("stop_sign", "signal"))
@@ -243,6 +261,9 @@ class DepartureSettings:
         mu = check_surface_mu(config["surface_mu"])
         inattentive = real("inattentive_share", config["inattentive_share"], 0.0, 1.0)
         occlusion = _occlusion(config["occlusion"])
+        kinematics = parse_observation(config["observation"], explicit)
+        action = ActionSpec.of(_action(config["action"], explicit), action_type, action_mapping,
+                               (nominal_lo, nominal_hi))
         out = DepartureSettings(
             mode=mode, traffic_mode=traffic, model=registry.model, control=control, action_type=action_type,
             action_mapping=action_mapping,
@@ -250,7 +271,7 @@ class DepartureSettings:
             grade_pct=grade, flow_vph=flow, mix=mix, traffic_speed_mps=speed, queue_length=queue,
             features=features, vehicles_per_lane=vehicles_per_lane, reward=reward, duration_s=duration,
             signal_wait_s=wait, sim_hz=sim_hz, policy_hz=policy_hz, surface_mu=mu,
-            inattentive_share=inattentive, occlusion=occlusion,
+            inattentive_share=inattentive, occlusion=occlusion, kinematics=kinematics, action=action,
         )
         if "realistic" in (mode, traffic):
             check_fitted_domains(registry, out.fitted_uses(), "grade_pct", mu)
@@ -275,10 +296,22 @@ def make_registry(config: Mapping[str, Any]) -> LimitsRegistry:
 
 
 def check_config_keys(config: Any) -> Mapping[str, Any]:
-    """``config`` if it is a mapping of known keys (:data:`DEFAULT_CONFIG`); ConfigError otherwise."""
+    """``config`` if it is a mapping of known keys (:data:`DEFAULT_CONFIG`); ConfigError otherwise, an unknown key
+    with the nearest known one suggested (:func:`envs.checks.known_keys`)."""
     if not isinstance(config, Mapping):
         raise ConfigError("config", f"must be a mapping of config keys, got {show(config)}")
-    return mapping("", config, DEFAULT_CONFIG)
+    return known_keys("", config, DEFAULT_CONFIG)
+
+
+def _action(value: Any, explicit: Mapping[str, Any]) -> dict[str, Any]:
+    """Config ``action`` (:func:`envs.departure.actions.check_action_type`), without the keys this env does not
+    model (:data:`UNSUPPORTED_ACTION_KEYS`)."""
+    spec = check_action_type(value, explicit)
+    for key in UNSUPPORTED_ACTION_KEYS:
+        if spec.get(key) is not None:
+            raise ConfigError(f"action.{key}", "is not modelled in this env (the ego follows its route, bounded by its "
+                                               "limits); leave it out")
+    return spec
 
 
 def _nominal_range(value: Any) -> tuple[float, float]:
@@ -339,12 +372,12 @@ def _features(spec: Any) -> tuple[str, ...]:
     if not isinstance(spec, Mapping):
         raise ConfigError("observation_features", f"must be {' or '.join(map(repr, FEATURE_PRESETS))} or a "
                           f"mapping of feature switches, got {show(spec)}")
-    spec = mapping("observation_features", spec, EGO_FEATURES)
+    spec = known_keys("observation_features", spec, EGO_FEATURES)
     return parse_features({k: boolean(f"observation_features.{k}", v) for k, v in spec.items()})
 
 
 def _reward(spec: Any) -> RewardWeights:
-    spec = mapping("reward", spec, _REWARD_KEYS)
+    spec = known_keys("reward", spec, _REWARD_KEYS)
     ranges = {"imposed_decel_threshold_mps2": IMPOSED_DECEL_THRESHOLD_RANGE_MPS2,
               "jerk_variation_cap_mps2": JERK_VARIATION_CAP_RANGE_MPS2}
     return RewardWeights(**{k: real(f"reward.{k}", v, *ranges.get(k, (-MAX_REWARD_WEIGHT, MAX_REWARD_WEIGHT)))
@@ -383,7 +416,7 @@ def _occlusion(spec: Any) -> Occlusion | None:
         return None
     if not isinstance(spec, Mapping):
         raise ConfigError("occlusion", f"must be None or a mapping {{{', '.join(OCCLUSION_KEYS)}}}, got {show(spec)}")
-    spec = mapping("occlusion", spec, OCCLUSION_KEYS)
+    spec = known_keys("occlusion", spec, OCCLUSION_KEYS)
     for key in OCCLUSION_KEYS:
         if key not in spec:
             raise ConfigError(f"occlusion.{key}", f"missing (occlusion needs {' and '.join(OCCLUSION_KEYS)})")

@@ -9,8 +9,10 @@ vehicles into row ``b`` of the arrays, and runs the compiled placement (:func:`f
 pre-placement, the queue, the ego and their clearing times, the first observation and info). **Step**
 (:meth:`DepartureCore.step`): one call of the compiled :func:`step_batch` for every episode of the batch,
 each the frames of one policy period (:func:`frame`: priority lanes, queue, ego, clock, arrivals,
-collisions, events), then the reward, termination, observation and info of each. The Gymnasium env
-(:class:`envs.departure.env.IntersectionDepartureEnv`) is a batch of one; the vector env
+collisions, events), then the reward, termination, observation (the env's own vector,
+:mod:`envs.departure.observation`, or highway-env's Kinematics, :mod:`envs.departure.kinematics`, one layout per
+batch) and info of each; the level of a step is its action mapped by :mod:`envs.departure.actions`. The
+Gymnasium env (:class:`envs.departure.env.IntersectionDepartureEnv`) is a batch of one; the vector env
 (:class:`envs.departure.vector.DepartureVectorEnv`) a batch of many. Each episode's computation reads only
 its own row, so an episode's trajectory does not depend on the batch it runs in.
 
@@ -27,11 +29,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from gymnasium import spaces
 from numpy.typing import NDArray
 
 from envs.accel_limits import LimitsRegistry
 from envs.bounds import VehicleBound
 from envs.categories import CATEGORIES, VehicleCategory
+from envs.departure.actions import KP_A_PER_S, MAP_FEASIBLE, MAP_LINEAR, MAP_NOMINAL, ActionSpec
 from envs.departure.arrivals import (
     NEED_ROOM,
     PLACED,
@@ -45,8 +49,9 @@ from envs.departure.arrivals import (
 from envs.departure.bound_tables import BoundBank, Descriptor, vehicle_limits
 from envs.departure.config import STOCK_EGO_ACC_MPS2, DepartureSettings
 from envs.departure.jit import flag, kernel
+from envs.departure.kinematics import K_ON, OFF_F, OFF_I, KinematicsSpec, fill_kinematics
 from envs.departure.metrics import HARD_BRAKING_MPS2, braking_onsets, pet_update, pet_value, reward_of, short_lag
-from envs.departure.observation import feature_codes, fill_observation, observation_size
+from envs.departure.observation import OBS_BOUND, feature_codes, fill_observation, observation_size
 from envs.departure.queue import draw_queue, place_queue, step_queue
 from envs.departure.road import (
     CROSS,
@@ -64,6 +69,7 @@ from envs.departure.state import (
     ACC_LAG0,
     ACC_LAG1,
     ACCEL_VAR,
+    ACTION_MAP,
     ARRIVED,
     AT_BOUND,
     C_ACC,
@@ -82,7 +88,6 @@ from envs.departure.state import (
     ENV_F,
     ENV_I,
     EXHAUSTED,
-    FEASIBLE,
     FPS,
     FRAMES,
     GP,
@@ -280,15 +285,20 @@ def major_stop_line(pf: NDArray[np.float64], pg: NDArray[np.int64], ln: NDArray[
 def ego_frame(rf: NDArray[np.float64], rg: NDArray[np.int64], e: NDArray[np.float64], ei: NDArray[np.int64],
               gp: NDArray[np.float64], bank_f: NDArray[np.float64], bank_i: NDArray[np.int64],
               tally: NDArray[np.float64]) -> None:
-    """Bound and integrate the ego's command; accumulate its jerk and the frame's time."""
+    """The ego's command of the step's level (the episode's action map, :mod:`envs.departure.actions`), bounded and
+    integrated; accumulate its jerk and the frame's time."""
     dt = e[DT]
     a_prev = rf[EGO, RA]
     update_route_bounds(rf, rg, e, ei, gp, bank_f, bank_i, EGO, STOCK_EGO_ACC_MPS2)
-    u, lo, hi = e[U], rf[EGO, RLO], rf[EGO, RHI]
-    if ei[FEASIBLE]:
-        command = u * hi if u >= 0.0 else -u * lo
-    else:
+    u, lo, hi, mode = e[U], rf[EGO, RLO], rf[EGO, RHI], ei[ACTION_MAP]
+    if mode == MAP_NOMINAL:
         command = u * e[NOM_HI] if u >= 0.0 else -u * e[NOM_LO]
+    elif mode == MAP_FEASIBLE:
+        command = u * hi if u >= 0.0 else -u * lo
+    elif mode == MAP_LINEAR:  # highway-env's utils.lmap of u from [-1, 1] onto the range
+        command = e[NOM_LO] + (u + 1.0) * (e[NOM_HI] - e[NOM_LO]) / 2.0
+    else:  # MAP_TRACK: highway-env's MDPVehicle speed control toward the target speed u [m/s]
+        command = KP_A_PER_S * (u - rf[EGO, RV])
     a = apply_route(rf, EGO, command, dt)
     tol = AT_BOUND_TOL_MPS2
     ei[AT_BOUND] = int((command > hi + tol and a >= hi - tol) or (command < lo - tol and a <= lo + tol))
@@ -434,11 +444,16 @@ def fill_metrics(e: NDArray[np.float64], ei: NDArray[np.int64], row: NDArray[np.
 @kernel
 def observe(pf: NDArray[np.float64], pg: NDArray[np.int64], ln: NDArray[np.int64], rf: NDArray[np.float64],
             rg: NDArray[np.int64], e: NDArray[np.float64], ei: NDArray[np.int64], codes: NDArray[np.int64],
-            vehicles_per_lane: int, obs: NDArray[np.float32], row: NDArray[np.float64]) -> None:
-    """The observation and the info row of an episode now."""
+            vehicles_per_lane: int, kin_i: NDArray[np.int64], kin_f: NDArray[np.float64], obs: NDArray[np.float32],
+            row: NDArray[np.float64]) -> None:
+    """The observation (the env's own, or highway-env's Kinematics if ``kin_i`` says so) and the info row of an
+    episode now."""
     visible = np.ones((2, max(ln[0, N], ln[1, N], 1)), dtype=np.bool_)
     seen0, seen1 = visibility(pf, ln, rf, e, ei, visible)
-    fill_observation(pf, ln, rf, rg, e, ei, codes, vehicles_per_lane, visible, ei[OCC] != 0, obs)
+    if kin_i[K_ON]:
+        fill_kinematics(pf, ln, rf, e, ei, visible, ei[OCC] != 0, kin_i, kin_f, obs)
+    else:
+        fill_observation(pf, ln, rf, rg, e, ei, codes, vehicles_per_lane, visible, ei[OCC] != 0, obs)
     row[I_AT_BOUND], row[I_A], row[I_CMD] = ei[AT_BOUND], rf[EGO, RA], rf[EGO, RCMD]
     row[I_AMAX], row[I_AMIN], row[I_SPEED], row[I_GRADE] = rf[EGO, RHI], rf[EGO, RLO], rf[EGO, RV], rf[EGO, RGRADE]
     row[I_LOAD], row[I_MU], row[I_GREEN] = rf[EGO, RLOAD], e[MU], flag(minor_green(e, ei))
@@ -455,7 +470,8 @@ def observe(pf: NDArray[np.float64], pg: NDArray[np.int64], ln: NDArray[np.int64
 # ---------------------------------------------------------------- kernels: step and reset
 @kernel
 def step_episode(st: tuple[Any, ...], bank_f: NDArray[np.float64], bank_i: NDArray[np.int64], b: int, u: float,
-                 codes: NDArray[np.int64], vehicles_per_lane: int, obs: NDArray[np.float32],
+                 codes: NDArray[np.int64], vehicles_per_lane: int, kin_i: NDArray[np.int64],
+                 kin_f: NDArray[np.float64], obs: NDArray[np.float32],
                  row: NDArray[np.float64]) -> tuple[float, bool, bool]:
     """One policy step of episode ``b`` with action level ``u``: the frames of one policy period (stopping early
     once the episode has ended), then (reward, terminated, truncated), and its observation and info row."""
@@ -482,20 +498,21 @@ def step_episode(st: tuple[Any, ...], bank_f: NDArray[np.float64], bank_i: NDArr
                        exit_m - e[START_FRONT], failed, ei[ARRIVED] != 0)
     terminated = ended(ei)
     truncated = not terminated and e[TIME] >= e[DURATION] - 1e-9
-    observe(pf, pg, ln, rf, rg, e, ei, codes, vehicles_per_lane, obs, row)
+    observe(pf, pg, ln, rf, rg, e, ei, codes, vehicles_per_lane, kin_i, kin_f, obs, row)
     return reward, terminated, truncated
 
 
 @kernel
 def step_batch(st: tuple[Any, ...], bank_f: NDArray[np.float64], bank_i: NDArray[np.int64],
                index: NDArray[np.int64], u: NDArray[np.float64], codes: NDArray[np.int64], vehicles_per_lane: int,
-               obs: NDArray[np.float32], info: NDArray[np.float64], reward: NDArray[np.float64],
-               terminated: NDArray[np.bool_], truncated: NDArray[np.bool_]) -> None:
+               kin_i: NDArray[np.int64], kin_f: NDArray[np.float64], obs: NDArray[np.float32],
+               info: NDArray[np.float64], reward: NDArray[np.float64], terminated: NDArray[np.bool_],
+               truncated: NDArray[np.bool_]) -> None:
     """:func:`step_episode` of every episode ``index[j]`` with level ``u[j]``, into row ``index[j]`` of the outputs."""
     for j in range(index.size):
         b = index[j]
         reward[b], terminated[b], truncated[b] = step_episode(st, bank_f, bank_i, b, u[j], codes, vehicles_per_lane,
-                                                              obs[b], info[b])
+                                                              kin_i, kin_f, obs[b], info[b])
 
 
 @kernel
@@ -508,8 +525,8 @@ def populate(st: tuple[Any, ...], bank_f: NDArray[np.float64], bank_i: NDArray[n
 
 @kernel
 def finish_reset(st: tuple[Any, ...], bank_f: NDArray[np.float64], bank_i: NDArray[np.int64], b: int,
-                 codes: NDArray[np.int64], vehicles_per_lane: int, obs: NDArray[np.float32],
-                 row: NDArray[np.float64]) -> None:
+                 codes: NDArray[np.int64], vehicles_per_lane: int, kin_i: NDArray[np.int64],
+                 kin_f: NDArray[np.float64], obs: NDArray[np.float32], row: NDArray[np.float64]) -> None:
     """Place the queue and the ego of episode ``b`` (lanes already populated), with their bounds and clearing
     times, and write the first observation and info row."""
     pf, pg, ln = st[PV_F][b], st[PV_I][b], st[LN_I][b]
@@ -525,7 +542,7 @@ def finish_reset(st: tuple[Any, ...], bank_f: NDArray[np.float64], bank_i: NDArr
         if rg[EGO, KIND0 + k] != 0:
             red_entry = min(red_entry, rf[EGO, ENTRY0 + 4 * k + 2])
     e[RED_ENTRY] = red_entry
-    observe(pf, pg, ln, rf, rg, e, ei, codes, vehicles_per_lane, obs, row)
+    observe(pf, pg, ln, rf, rg, e, ei, codes, vehicles_per_lane, kin_i, kin_f, obs, row)
 
 
 # ---------------------------------------------------------------- Python side
@@ -548,17 +565,15 @@ class Episode:
 class DepartureCore:
     """``n`` departure episodes in one struct-of-arrays state (module docstring).
 
-    ``features``, ``vehicles_per_lane``: the observation layout shared by the batch
-    (:mod:`envs.departure.observation`)."""
+    ``features``, ``vehicles_per_lane``, ``kinematics``: the observation shared by the batch (the env's own layout,
+    :mod:`envs.departure.observation`, or with ``kinematics`` highway-env's, :mod:`envs.departure.kinematics`)."""
 
-    def __init__(self, n: int, features: Sequence[str], vehicles_per_lane: int) -> None:
+    def __init__(self, n: int, features: Sequence[str], vehicles_per_lane: int,
+                 kinematics: KinematicsSpec | None = None) -> None:
         self.n = n
         self.state = BatchState(n, category_table())
         self.bank = BoundBank()
-        self.codes = feature_codes(features)
-        self.vehicles_per_lane = int(vehicles_per_lane)
-        self.obs_size = observation_size(features, vehicles_per_lane)
-        self.obs = np.zeros((n, self.obs_size), dtype=np.float32)
+        self.set_observation(features, vehicles_per_lane, kinematics)
         self.info_rows = np.zeros((n, N_INFO))
         self.reward = np.zeros(n)
         self.terminated = np.zeros(n, dtype=bool)
@@ -567,6 +582,42 @@ class DepartureCore:
         #: per episode: the stream of training episode seeds (``reset`` without a seed)
         self.seed_streams: list[np.random.Generator | None] = [None] * n
         self._all = np.arange(n, dtype=np.int64)
+
+    def set_observation(self, features: Sequence[str], vehicles_per_lane: int,
+                        kinematics: KinematicsSpec | None) -> None:
+        """The observation of the batch (class docstring), from the next reset or step on; :attr:`obs` holds each
+        episode's observation flat, :attr:`obs_shape` its shape."""
+        self.codes = feature_codes(features)
+        self.vehicles_per_lane = int(vehicles_per_lane)
+        self.kinematics = kinematics
+        self.kin_i, self.kin_f = (OFF_I, OFF_F) if kinematics is None else kinematics.arrays()
+        self.obs_shape: tuple[int, ...] = ((observation_size(features, vehicles_per_lane),) if kinematics is None
+                                           else kinematics.shape)
+        self.obs_size = int(np.prod(self.obs_shape))
+        self.obs = np.zeros((self.n, self.obs_size), dtype=np.float32)
+
+    def observation_space(self) -> spaces.Box:
+        """One episode's observation space: ``Box(-5, 5, (n,), float32)`` (the env's own) or highway-env's
+        Kinematics space."""
+        if self.kinematics is not None:
+            return self.kinematics.space()
+        return spaces.Box(-OBS_BOUND, OBS_BOUND, self.obs_shape, np.float32)
+
+    def observation(self, b: int) -> NDArray[np.float32]:
+        """A copy of episode ``b``'s observation, in :attr:`obs_shape`."""
+        return self.obs[b].reshape(self.obs_shape).copy()
+
+    def observations(self) -> NDArray[np.float32]:
+        """A copy of every episode's observation, (n, *:attr:`obs_shape`)."""
+        return self.obs.reshape((self.n, *self.obs_shape)).copy()
+
+    def step_levels(self, action: ActionSpec, actions: NDArray[Any], index: NDArray[np.int64] | None = None
+                    ) -> NDArray[np.float64]:
+        """The levels of the coming step of the episodes ``index`` (default: all) for their ``actions`` (checked
+        against ``action``'s space), from their egos' speeds and last levels
+        (:meth:`envs.departure.actions.ActionSpec.step_levels`)."""
+        idx = self._all if index is None else np.asarray(index, dtype=np.int64)
+        return action.step_levels(actions, self.state.rv_f[idx, EGO, RV], self.state.env_f[idx, U])
 
     # ---------------------------------------------------------------- seeds
     def episode_seed(self, b: int, seed: int | None) -> int:
@@ -627,8 +678,8 @@ class DepartureCore:
             kind, file = self.bank.file(vehicle_limits(registry, c, traffic_realistic), st.surface_mu)
             state.env_i[b, TKIND0 + CATEGORY_INDEX[name]], state.env_i[b, TFILE0 + CATEGORY_INDEX[name]] = kind, file
         self._populate(b, arrivals, flow > 0.0)
-        finish_reset(state.arrays, *self.bank.arrays(), b, self.codes, self.vehicles_per_lane, self.obs[b],
-                     self.info_rows[b])
+        finish_reset(state.arrays, *self.bank.arrays(), b, self.codes, self.vehicles_per_lane, self.kin_i, self.kin_f,
+                     self.obs[b], self.info_rows[b])
         self.episodes[b] = Episode(st, registry, seed, route, cat, grade, flow, signal, arrivals,
                                    (cat.name, route_name, st.mode, st.traffic_mode, st.model))
 
@@ -648,7 +699,8 @@ class DepartureCore:
         e[:] = 0.0
         ei[:] = 0
         e[DT], e[DURATION] = 1.0 / st.sim_hz, st.duration_s
-        e[NOM_LO], e[NOM_HI] = st.nominal_lo_mps2, st.nominal_hi_mps2
+        e[NOM_LO], e[NOM_HI] = st.action.range_mps2
+        e[U] = st.action.initial_level()
         e[V0Q], e[MU], e[GRADE_EP] = st.traffic_speed_mps, st.surface_mu, grade
         if signal is not None:
             e[GREEN_S], e[YELLOW_AT] = signal.green_s, signal.major_yellow_s
@@ -665,7 +717,7 @@ class DepartureCore:
         e[X0], e[Y0], e[RADIUS], e[S_CLEAR], e[S_EXIT] = route.x0_m, route.y0_m, route.radius_m, route.s_clear_m, \
             route.s_exit_m
         ei[SIGNAL], ei[OCC] = signal is not None, st.occlusion is not None
-        ei[FEASIBLE] = st.action_mapping == "feasible"
+        ei[ACTION_MAP] = st.action.map_code
         ei[FPS], ei[SIM_HZ] = st.sim_hz // st.policy_hz, st.sim_hz
         ei[MANOEUVRE], ei[TURN], ei[QN] = MANOEUVRES.index(route_name), route.turn, queue_length
 
@@ -718,7 +770,8 @@ class DepartureCore:
         self.prepare()
         idx = self._all if index is None else np.asarray(index, dtype=np.int64)
         step_batch(self.state.arrays, *self.bank.arrays(), idx, np.ascontiguousarray(u, dtype=np.float64), self.codes,
-                   self.vehicles_per_lane, self.obs, self.info_rows, self.reward, self.terminated, self.truncated)
+                   self.vehicles_per_lane, self.kin_i, self.kin_f, self.obs, self.info_rows, self.reward,
+                   self.terminated, self.truncated)
         if self.state.env_i[idx, EXHAUSTED].any():
             raise RuntimeError("the arrival records ran out (the records margin is too small)")
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -18,17 +19,18 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from dynamics.errors import ConfigError
 from envs.accel_limits import LimitsRegistry
 from envs.action_check import check_action
 from envs.bounds import VehicleBound
 from envs.categories import CATEGORIES, VehicleCategory
+from envs.checks import key_text, show
 from envs.departure.arrivals import PriorityArrivals
 from envs.departure.bound_tables import Descriptor
 from envs.departure.conditions import Conditions
-from envs.departure.config import DEFAULT_CONFIG, DISCRETE_LEVELS, DepartureSettings
+from envs.departure.config import DEFAULT_CONFIG, DepartureSettings
 from envs.departure.core import DepartureCore
-from envs.departure.observation import OBS_BOUND
-from envs.departure.render import render_scene
+from envs.departure.render import Viewer, render_scene
 from envs.departure.road import DRIVER_EYE_BEHIND_FRONT_M, Route, SignalTiming, make_route
 from envs.departure.state import EGO, GRADE_EP, QN, TIME
 from envs.departure.traffic import LaneTraffic, RouteVehicle
@@ -48,14 +50,20 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     along its axis. Manoeuvres: ``straight`` (crosses both lanes), ``left`` (crosses eastbound,
     merges into westbound), ``right`` (merges into eastbound).
 
-    **Action space**: ``action_type="continuous"``: ``Box(-1, 1, (1,), float32)``, the
+    **Action space** (``action``, :mod:`envs.departure.actions`): ``{"type": "DepartureAction"}`` (default), the
+    env's own: ``action_type="continuous"``: ``Box(-1, 1, (1,), float32)``, the
     longitudinal acceleration command u (steering follows the route). ``"discrete"``:
     ``Discrete(5)``, u in (-1, -0.5, 0, 0.5, 1) (brake, ease, hold, half, full). ``action_mapping``:
     ``"nominal"``: u >= 0 -> u x high, u < 0 -> |u| x low of the fixed
     ``nominal_acceleration_range_mps2`` (default [-5, 5] m/s², highway-env's ContinuousAction range),
     so the command can exceed what the vehicle can do; ``"feasible"``: the same piecewise-linear map
     onto the *current* feasible range [braking bound, a_max(v)], recomputed every frame, so u = 1 is
-    always "full throttle". Both: u = 0 -> 0 m/s². The command is then clipped to the bounds (below).
+    always "full throttle". Both: u = 0 -> 0 m/s². Or highway-env's longitudinal types: ``{"type":
+    "ContinuousAction"}`` (``Box(-1, 1, (1,), float32)`` mapped linearly onto ``acceleration_range``, default [-5, 5]
+    m/s²), ``"DiscreteAction"`` (``Discrete(actions_per_axis)``, default 3, the same map) or ``"DiscreteMetaAction"``
+    (``Discrete(3)``: 0 SLOWER, 1 IDLE, 2 FASTER among ``target_speeds``, default intersection-v2's [0, 4.5, 9] m/s,
+    tracked every frame by highway-env's ``MDPVehicle`` controller, command 1/0.6 s x (target - speed)); ``lateral``
+    must be absent or false. Every type's command is then clipped to the bounds (below).
     An action outside the action space (wrong shape, dtype, NaN, out of [-1, 1], None, ...) is refused
     with :class:`envs.action_check.ActionError` before anything moves.
 
@@ -79,7 +87,8 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     ``acceleration_model`` (realistic mode): ``"envelope"`` (default; the best audit figures, docs/validation.md),
     ``"gear_spline"`` or ``"eq3"`` (to reproduce the paper); the models: :mod:`envs.accel_limits`.
 
-    **Observation space**: ``Box(-5, 5, (n,), float32)``, see :mod:`envs.departure.observation`: the
+    **Observation space** (``observation``): ``{"type": "DepartureObservation"}`` (default), the env's own
+    ``Box(-5, 5, (n,), float32)``, see :mod:`envs.departure.observation`: the
     switchable ego features, scene features (route position, vehicle ahead, signal state,
     time, manoeuvre, conflict kinds) and the kinematics of the ``vehicles_per_lane`` nearest priority
     vehicles per major lane. n = 74 with the defaults. ``observation_features``: ``"onboard"``
@@ -90,7 +99,12 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     in every stock-mode step, so a policy trained on it in stock mode sees unseen values under
     realistic limits; no other entry is constant in one limits mode and varying in the other
     (tests/envs/test_departure_observation_artefacts.py). Normalizers should floor every entry's
-    variance at :data:`envs.departure.observation.OBS_VARIANCE_FLOOR`.
+    variance at :data:`envs.departure.observation.OBS_VARIANCE_FLOOR`. Or highway-env's ``{"type": "Kinematics",
+    ...}`` (:mod:`envs.departure.kinematics`): ``Box(-inf, inf, (vehicles_count, features), float32)``, the ego's row
+    first, then the nearest vehicles (queue and priority traffic the driver sees), with highway-env's features,
+    normalization and defaults, in highway-env's frame (x east, y south); ``intersection-v2``'s observation config
+    gives its (15, 7) space, so a policy written for it runs here unchanged. The vector env gives the same
+    observations.
 
     **Priority traffic** (:mod:`envs.departure.traffic`, :mod:`envs.departure.arrivals`): Poisson
     arrivals of ``traffic_flow_vph`` per direction (shifted-exponential headways, >= 1 s; a vehicle
@@ -170,9 +184,21 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     0.5 m beyond the stop line), ``accepted_lag_s`` (per lane: ``lag_s`` at that frame; inf before),
     ``short_lag_accepted`` (some accepted lag < that lane's ``ego_clear_time_s``).
 
-    **Config keys**: see :data:`envs.departure.config.DEFAULT_CONFIG` and docs/envs.md. ``set_conditions(**kwargs)``
-    changes any key except ``action_type``, ``observation_features``, ``vehicles_per_lane``
-    between episodes (validated at once, effective at the next reset; ``VecEnv.env_method``).
+    **Config keys**: see :data:`envs.departure.config.DEFAULT_CONFIG` and docs/envs.md; an unknown key is refused
+    with the nearest valid one suggested. ``set_conditions(**kwargs)`` changes any key except the spaces' keys
+    (``observation``, ``action``, ``action_type``, ``observation_features``, ``vehicles_per_lane``) between episodes
+    (validated at once, effective at the next reset; ``VecEnv.env_method``). As in highway-env,
+    ``env.unwrapped.configure(cfg)``, ``env.unwrapped.config.update(cfg)`` and ``reset(options={"config": cfg})``
+    take effect at the next ``reset()``, the spaces' keys too (that reset rebuilds ``observation_space`` and
+    ``action_space``, as highway-env's ``define_spaces``); ``configure`` checks at once (ConfigError, nothing
+    changed), a change in place is checked at that reset (ConfigError naming the key). A key changed in place counts
+    as given explicitly (``split`` goes underneath it).
+
+    **Rendering**: ``render_mode="rgb_array"``: a top view (210, 1050, 3) uint8 of the whole simulated major road,
+    ±150 m around the junction, and 45 m of the minor approach (:mod:`envs.departure.render`); priority vehicles in
+    their category's colour (V1 light blue, V2 violet, V3 orange), the ego green, the queue yellow, a legend;
+    ``gymnasium.wrappers.RecordVideo`` records it at ``render_fps`` = ``policy_frequency``. ``"human"``: the same in
+    a pygame window, drawn at every reset and step (also headless under ``SDL_VIDEODRIVER=dummy``).
 
     **Splits and episode seeds** (:mod:`envs.departure.splits`): ``split`` (``"easy"``, ``"standard"``,
     ``"hard"``) applies an official benchmark split's scenario settings underneath the keys given
@@ -187,25 +213,27 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     """
 
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 2}
 
     def __init__(self, config: dict[str, Any] | None = None, render_mode: str | None = None) -> None:
         super().__init__()
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ConfigError("render_mode", f"{show(render_mode)} is not one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
-        self._conditions = Conditions(config)
+        self._conditions = Conditions(config, space_keys=True)
         st = self._conditions.settings
         #: settings of the running episode
         self._active = st
-        self._core = DepartureCore(1, st.features, st.vehicles_per_lane)
-        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (self._core.obs_size,), np.float32)
-        if st.action_type == "continuous":
-            self.action_space: spaces.Space[Any] = spaces.Box(-1.0, 1.0, (1,), np.float32)
-        else:
-            self.action_space = spaces.Discrete(len(DISCRETE_LEVELS))
+        self._core = DepartureCore(1, st.features, st.vehicles_per_lane, st.kinematics)
+        self.observation_space: spaces.Space[Any] = self._core.observation_space()
+        self.action_space: spaces.Space[Any] = st.action.space()
+        self._spaces = _spaces_key(st)
+        self.metadata = {**type(self).metadata, "render_fps": st.policy_hz}
         #: the two major lanes (eastbound, westbound): live views of the core's arrays
         self.lanes = [LaneTraffic(k, self._core.state, 0, owner=self) for k in range(2)]
         self._ego: RouteVehicle | None = None
         self.episode_seed: int | None = None  #: the seed of the running episode
+        self._viewer: Viewer | None = None
 
     # ---------------------------------------------------------------- configuration
     @classmethod
@@ -223,9 +251,16 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
         """
         self._conditions.update(**kwargs)
 
+    def configure(self, config: Mapping[str, Any] | None) -> None:
+        """highway-env's ``configure``: merge ``config`` (and the keys changed in place in :attr:`config`) into the
+        keys given so far, checked at once (ConfigError, nothing changed); effective at the next reset, the spaces'
+        keys too (that reset rebuilds the spaces)."""
+        self._conditions.configure({} if config is None else config)
+
     @property
     def config(self) -> dict[str, Any]:
-        """The config of the next episode: the defaults under the split under the keys given explicitly."""
+        """The config of the next episode: the defaults under the split under the keys given explicitly. A plain
+        dict: a key changed in place (``config.update(cfg)``, highway-env's idiom) is taken up at the next reset."""
         return self._conditions.config
 
     @property
@@ -272,6 +307,15 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
     # ---------------------------------------------------------------- episodes
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """A new episode (class docstring: seeds); ``options={"config": cfg}`` is :meth:`configure` first, and a config
+        changed in place is checked (ConfigError naming the key) and taken up, the spaces rebuilt if it changed them."""
+        for key in options or {}:
+            if key != "config":
+                raise ConfigError(f"options.{key_text(key)}", "is not a reset option of the departure env (config)")
+        if options and "config" in options:
+            self.configure(options["config"])
+        self._conditions.sync()
+        self._rebuild_spaces(self._settings)
         episode_seed = self._core.episode_seed(0, seed) if seed is None else seed
         super().reset(seed=episode_seed)  # gymnasium checks an explicit seed
         if seed is not None:
@@ -283,7 +327,21 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
         assert episode is not None
         self._ego = RouteVehicle(self._core.state, 0, EGO, episode.route, _ProfileAt(episode.route, episode.grade_pct),
                                  self._ego_bound)
-        return self._core.obs[0].copy(), {**self._core.info(0), "episode_seed": self.episode_seed}
+        if self.render_mode == "human":
+            self.render()
+        return self._core.observation(0), {**self._core.info(0), "episode_seed": self.episode_seed}
+
+    def _rebuild_spaces(self, st: DepartureSettings) -> None:
+        """The spaces and the core's observation of ``st`` if they differ from the running ones (highway-env's
+        ``define_spaces`` at reset), and ``render_fps`` (its ``policy_frequency``)."""
+        key = _spaces_key(st)
+        if key[0] != self._spaces[0]:
+            self._core.set_observation(st.features, st.vehicles_per_lane, st.kinematics)
+            self.observation_space = self._core.observation_space()
+        if key[1] != self._spaces[1]:
+            self.action_space = st.action.space()
+        self._spaces = key
+        self.metadata = {**self.metadata, "render_fps": st.policy_hz}
 
     def _ego_bound(self, category: VehicleCategory, load_kg: float) -> VehicleBound | None:
         return self._core.ego_bound(0, category, load_kg)
@@ -292,16 +350,18 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
         if self._ego is None:
             raise RuntimeError("call reset() before step()")
         check_action(self.action_space, action)
-        self._core.step(np.array([self._action_level(action)]))
         core = self._core
-        return (core.obs[0].copy(), float(core.reward[0]), bool(core.terminated[0]), bool(core.truncated[0]),
-                core.info(0))
-
-    def _action_level(self, action: Any) -> float:
-        """The action (checked by :func:`envs.action_check.check_action`) as u in [-1, 1]."""
-        if self._active.action_type == "continuous":
-            return float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
-        return DISCRETE_LEVELS[int(action)]
+        actions: NDArray[Any]
+        if isinstance(self.action_space, spaces.Discrete):
+            actions = np.array([int(action)], dtype=np.int64)
+        else:
+            actions = np.asarray(action, dtype=np.float64).reshape(1)
+        core.step(core.step_levels(self._active.action, actions))
+        out = (core.observation(0), float(core.reward[0]), bool(core.terminated[0]), bool(core.truncated[0]),
+               core.info(0))
+        if self.render_mode == "human":
+            self.render()
+        return out
 
     # ---------------------------------------------------------------- the running episode
     @property
@@ -358,11 +418,33 @@ class IntersectionDepartureEnv(gym.Env[np.ndarray, Any]):
         return [lane.visible(occlusion, eye_x, eye_y) for lane in self.lanes]
 
     def render(self) -> np.ndarray | None:  # type: ignore[override]
-        """``render_mode="rgb_array"``: a top view (H, W, 3) uint8, see :mod:`envs.departure.render`."""
-        if self.render_mode != "rgb_array" or self._ego is None:
+        """``render_mode="rgb_array"``: a top view (H, W, 3) uint8 (:mod:`envs.departure.render`); ``"human"``: the
+        same in a pygame window (returns None)."""
+        if self.render_mode is None or self._ego is None:
             return None
         state = None if self.signal is None else ("green" if self._minor_green() else "red")
-        return render_scene(self._ego, self.queue, self.lanes, state, self._active.occlusion, self._visibility())
+        ego, st = self._ego, self._active
+        grade = float(self._core.state.env_f[0, GRADE_EP])
+        legend = f"ego: {ego.category.name}, {ego.load_kg:.0f} kg, grade {grade:+.1f} %, {st.mode} limits"
+        frame = render_scene(ego, self.queue, self.lanes, state, st.occlusion, self._visibility(), legend)
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._viewer is None:
+            self._viewer = Viewer("maxaccel/IntersectionDeparture-v0")
+        self._viewer.show(frame)
+        return None
+
+    def close(self) -> None:
+        """Close the ``human`` window, if any."""
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+        super().close()
+
+
+def _spaces_key(st: DepartureSettings) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
+    """What fixes the observation space and the action space of ``st``."""
+    return (st.features, st.vehicles_per_lane, st.kinematics), st.action.same_space
 
 
 class _ProfileAt:

@@ -55,8 +55,8 @@ EVAL_EPISODES = 1000
 SEED_STREAM_KEY = 0x5EED
 
 #: config keys of a policy's interface: a split never sets them (a trained policy brings its own)
-POLICY_KEYS = ("action_type", "action_mapping", "nominal_acceleration_range_mps2", "observation_features",
-               "vehicles_per_lane", "policy_frequency")
+POLICY_KEYS = ("observation", "action", "action_type", "action_mapping", "nominal_acceleration_range_mps2",
+               "observation_features", "vehicles_per_lane", "policy_frequency")
 #: config keys every split sets: the scenario (all keys of the env config but the interface, the reward
 #: weights, ``limits_files`` and ``split`` itself; a test keeps this list complete)
 SCENARIO_KEYS = ("acceleration_limits", "traffic_acceleration_limits", "acceleration_model", "control", "manoeuvre",

@@ -82,7 +82,8 @@ RV_NI = 8
 #: float fields: time [s], frame [s], duration [s], green at [s], major yellow at [s], nominal map of u = -1 and
 #: +1 [m/s²], the queue's desired speed [m/s], surface μ, occlusion corner offset and y [m], reward weights
 #: (progress, arrival, collision, time, jerk, jerk cap, imposed decel., hard braking, threshold), the ego's
-#: start front [m], its route coordinate of entering the major road [m], action level u, time to clear [s]
+#: start front [m], its route coordinate of entering the major road [m], action level u (a target speed [m/s] of
+#: the tracking map), time to clear [s]
 #: (NaN: not yet), largest imposed deceleration [m/s²], Σ jerk² , Σ |Δa| [m/s²], last frame's imposed decel.,
 #: accepted lags [s], last frame's lags [s], PET trackers per lane (ego in, ego out, last occupied, PET) [s],
 #: the ego route (x0, y0, radius, end of the junction area, exit) [m], the episode grade [%]
@@ -94,12 +95,13 @@ RV_NI = 8
 ENV_NF = 46
 #: per major lane: the offset of its PET tracker (ego in, ego out, last occupied, PET)
 PET_FIELDS = (PET_IN0, PET_IN1)
-#: int fields: signal variant, feasible action map, occlusion, frames per step, simulation frequency [Hz],
+#: int fields: signal variant, the action's map (:data:`envs.departure.actions.MAP_NOMINAL` ...), occlusion,
+#: frames per step, simulation frequency [Hz],
 #: frames so far, manoeuvre index, turn, queue vehicles, yellow decided, crashed, red-light violation, arrived,
 #: traffic crashes, hard and severe braking events, committed, short lag accepted, at bound, PET seen after
 #: per lane, grade-profile points, the arrival records ran out (a bug if set), the priority traffic's bound kind and
 #: file per category (:mod:`envs.departure.bound_tables`)
-(SIGNAL, FEASIBLE, OCC, FPS, SIM_HZ, FRAMES, MANOEUVRE, TURN, QN, YELLOW_DONE, CRASHED, RLV, ARRIVED,
+(SIGNAL, ACTION_MAP, OCC, FPS, SIM_HZ, FRAMES, MANOEUVRE, TURN, QN, YELLOW_DONE, CRASHED, RLV, ARRIVED,
  TRAFFIC_CRASHES, HARD, SEVERE, COMMITTED, SHORT_LAG, AT_BOUND, PET_SEEN0, PET_SEEN1, GP_N, EXHAUSTED,
  TKIND0, TKIND1, TKIND2, TFILE0, TFILE1, TFILE2) = range(29)
 ENV_NI = 29

@@ -6,7 +6,10 @@ given the same config, seeds and actions.
 
 * **Config**: one config dict (the single env's keys, :data:`envs.departure.config.DEFAULT_CONFIG`) for every
   sub-env; :meth:`DepartureVectorEnv.set_conditions` changes keys of some or all of them between episodes,
-  as the single env's ``set_conditions`` does (the spaces' keys excepted).
+  as the single env's ``set_conditions`` does (the spaces' keys excepted: the spaces are fixed at construction, with
+  any ``observation`` and ``action`` type of the single env, e.g. highway-env's ``Kinematics`` and
+  ``DiscreteMetaAction``, giving each sub-env the single env's observations). A key of a sub-env's
+  ``get_attr("config")`` changed in place is taken up at its next reset (a space key refused there).
 * **Seeds**: ``reset(seed=s)`` resets sub-env i with episode seed s + i (a list gives each its own; None
   draws), and seeds its stream of training episode seeds as the single env's ``reset(seed=s + i)`` does;
   every later episode of sub-env i (an auto-reset, or ``reset()`` without a seed) takes the next seed of
@@ -44,9 +47,7 @@ from dynamics.errors import ConfigError
 from envs.action_check import ActionError, check_action
 from envs.checks import choice, integer
 from envs.departure.conditions import Conditions
-from envs.departure.config import DISCRETE_LEVELS
 from envs.departure.core import EPISODE_FIELDS, DepartureCore
-from envs.departure.observation import OBS_BOUND
 
 #: values of ``info``: every info entry per step, or only the episode outcomes at the end (module docstring)
 INFO_MODES = ("full", "light")
@@ -68,15 +69,13 @@ class DepartureVectorEnv(VectorEnv):  # type: ignore[misc]
         #: per sub-env: its config between episodes (sharing the first's registry until one changes it)
         self._conditions = [base] + [base.copy() for _ in range(self.num_envs - 1)]
         st = base.settings
-        self._action_type = st.action_type
-        self._core = DepartureCore(self.num_envs, st.features, st.vehicles_per_lane)
-        self.single_observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (self._core.obs_size,), np.float32)
-        self.single_action_space: spaces.Space[Any] = (spaces.Box(-1.0, 1.0, (1,), np.float32)
-                                                       if st.action_type == "continuous"
-                                                       else spaces.Discrete(len(DISCRETE_LEVELS)))
+        #: the action of every sub-env (its keys fix the spaces, so they are the same for all)
+        self._action = st.action
+        self._core = DepartureCore(self.num_envs, st.features, st.vehicles_per_lane, st.kinematics)
+        self.single_observation_space = self._core.observation_space()
+        self.single_action_space: spaces.Space[Any] = st.action.space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._levels = np.asarray(DISCRETE_LEVELS, dtype=np.float64)
         self._started = False
         self._episode_seeds = np.zeros(self.num_envs, dtype=np.int64)
         self._all_true = np.ones(self.num_envs, dtype=bool)
@@ -148,7 +147,7 @@ class DepartureVectorEnv(VectorEnv):  # type: ignore[misc]
         self._started = True
         infos = self._full_infos() if self.info_mode == "full" else {}
         infos["episode_seed"], infos["_episode_seed"] = self._episode_seeds.copy(), mask
-        return self._core.obs.copy(), infos
+        return self._core.observations(), infos
 
     def _reset_mask(self, options: dict[str, Any] | None) -> NDArray[np.bool_]:
         """The sub-envs a reset resets: all, or ``options["reset_mask"]`` (checked; the first reset resets all)."""
@@ -175,6 +174,7 @@ class DepartureVectorEnv(VectorEnv):  # type: ignore[misc]
         if seed is not None:
             core.episode_seed(i, seed)  # seeds the stream of training seeds
         c = self._conditions[i]
+        c.sync()  # keys of its config changed in place (get_attr("config")) are taken up, or refused
         core.reset(i, c.settings, c.registry, rng, int(episode_seed))
         self._episode_seeds[i] = int(episode_seed)
 
@@ -191,7 +191,7 @@ class DepartureVectorEnv(VectorEnv):  # type: ignore[misc]
         if done.size:
             final_obs = np.full(self.num_envs, None, dtype=object)
             for i in done:
-                final_obs[i] = core.obs[i].copy()
+                final_obs[i] = core.observation(int(i))
             keys = None if self.info_mode == "full" else EPISODE_FIELDS
             final_info = self._scatter(core.info_arrays(done, keys), done)
             for i in done:
@@ -205,19 +205,20 @@ class DepartureVectorEnv(VectorEnv):  # type: ignore[misc]
                 seeds = np.zeros(self.num_envs, dtype=np.int64)
                 seeds[done] = self._episode_seeds[done]
                 infos["episode_seed"], infos["_episode_seed"] = seeds, infos["_final_obs"]
-        return core.obs.copy(), rewards, terminated, truncated, infos
+        return core.observations(), rewards, terminated, truncated, infos
 
     def _action_levels(self, actions: Any) -> NDArray[np.float64]:
-        """The batch of actions (checked against the action space) as levels u in [-1, 1], one per sub-env."""
-        if self._action_type == "continuous":
+        """The batch of actions (checked against the action space) as the levels of the step, one per sub-env
+        (:meth:`envs.departure.core.DepartureCore.step_levels`)."""
+        if not isinstance(self.single_action_space, spaces.Discrete):
             check_action(self.action_space, actions)
-            return np.asarray(actions, dtype=np.float64).reshape(self.num_envs)
+            return self._core.step_levels(self._action, np.asarray(actions, dtype=np.float64).reshape(self.num_envs))
         arr = np.asarray(actions)
-        n_levels = len(self._levels)
-        if arr.shape != (self.num_envs,) or arr.dtype.kind not in "iu" or arr.min() < 0 or arr.max() >= n_levels:
-            raise ActionError(f"{self.action_space} needs {self.num_envs} integers in [0, {n_levels - 1}], "
+        n = int(self.single_action_space.n)
+        if arr.shape != (self.num_envs,) or arr.dtype.kind not in "iu" or arr.min() < 0 or arr.max() >= n:
+            raise ActionError(f"{self.action_space} needs {self.num_envs} integers in [0, {n - 1}], "
                               f"got {np.array2string(arr, threshold=8)}")
-        return self._levels[arr]
+        return self._core.step_levels(self._action, arr.astype(np.int64))
 
     # ---------------------------------------------------------------- infos
     def _full_infos(self) -> dict[str, Any]:

@@ -12,8 +12,9 @@ split's scenario underneath the keys given explicitly, as in the fast env.
 ``action``: ``{"type": "DepartureAction"}`` (default: the fast env's action, ``action_type``, ``action_mapping``,
 ``nominal_acceleration_range_mps2``) or highway-env's ``ContinuousAction``, ``DiscreteAction`` or
 ``DiscreteMetaAction``, longitudinal only (steering follows the route: ``lateral`` absent or false, no
-``dynamical`` bicycle). A key of the fast env's observation or action given explicitly alongside a
-highway-env type is refused (it would have no effect).
+``dynamical`` bicycle), the fast env's rules (:mod:`envs.departure.actions`). A key of the fast env's observation
+or action given explicitly alongside a highway-env type is refused (it would have no effect), unless it names the
+same action (:func:`envs.departure.actions.check_action_type`).
 """
 
 from __future__ import annotations
@@ -26,16 +27,18 @@ from typing import Any
 from dynamics.errors import ConfigError
 from envs.accel_limits import LimitsRegistry, check_model
 from envs.checks import boolean, known_keys, show
-from envs.highway_config import COMMON_CHECKS, check_action_config, check_observation
-from envs.highway_departure.shared import DEFAULT_CONFIG, DepartureSettings, split_config
+from envs.highway_config import COMMON_CHECKS, check_observation
+from envs.highway_departure.shared import (
+    DEFAULT_CONFIG,
+    DEPARTURE_ACTION,
+    DEPARTURE_OBSERVATION,
+    OBSERVATION_KEYS,
+    DepartureSettings,
+    check_action_type,
+    refuse_explicit,
+    split_config,
+)
 
-#: the default observation type: the fast env's vector (:mod:`envs.highway_departure.observation`)
-DEPARTURE_OBSERVATION = "DepartureObservation"
-#: the default action type: the fast env's action (:mod:`envs.highway_departure.action`)
-DEPARTURE_ACTION = "DepartureAction"
-#: target speeds of a ``DiscreteMetaAction`` without ``target_speeds`` [m/s]: highway-env's ``intersection-v2``
-#: default (highway_env/envs/intersection_env.py)
-DEFAULT_TARGET_SPEEDS_MPS = [0.0, 4.5, 9.0]
 #: highway-env's rendering keys accepted here (checked by :data:`envs.highway_config.COMMON_CHECKS`)
 RENDER_KEYS = ("screen_width", "screen_height", "centering_position", "scaling", "show_trajectories",
                "render_agent", "offscreen_rendering", "manual_control", "real_time_rendering")
@@ -57,11 +60,6 @@ HIGHWAY_DEFAULTS: dict[str, Any] = {
     # its default is accepted
     "neighbour_vehicles_connected_lanes": False,
 }
-#: the fast env's keys of its observation and of its action
-OBSERVATION_KEYS = ("observation_features", "vehicles_per_lane")
-ACTION_KEYS = ("action_type", "action_mapping", "nominal_acceleration_range_mps2")
-#: highway-env action types of this env (envs.highway_config.ACTION_TYPES), longitudinal only
-HIGHWAY_ACTION_TYPES = ("ContinuousAction", "DiscreteAction", "DiscreteMetaAction")
 
 
 def default_config() -> dict[str, Any]:
@@ -105,7 +103,7 @@ class HighwayDepartureSettings:
 
     @staticmethod
     def parse(config: Mapping[str, Any], registry: LimitsRegistry,
-              explicit: Collection[str]) -> HighwayDepartureSettings:
+              explicit: Mapping[str, Any]) -> HighwayDepartureSettings:
         """Validate ``config`` (every key of :func:`known_config_keys`); ConfigError naming the first bad key.
 
         ``registry``: the limits of ``config`` (:func:`make_registry`); ``explicit``: the keys the user gave."""
@@ -127,13 +125,6 @@ def make_registry(config: Mapping[str, Any]) -> LimitsRegistry:
     return LimitsRegistry(config["limits_files"], check_model(config["acceleration_model"]))
 
 
-def _refuse_explicit(keys: tuple[str, ...], explicit: Collection[str], kind: str, value: Mapping[str, Any]) -> None:
-    for key in keys:
-        if key in explicit:
-            raise ConfigError(key, f"is read by the {kind} type Departure{kind.capitalize()} only; this config's "
-                                   f"{kind} is {value['type']!r}")
-
-
 def _observation(value: Any, explicit: Collection[str]) -> dict[str, Any]:
     """Config ``observation``: the default type (no other key) or highway-env's checked ``Kinematics``."""
     if isinstance(value, Mapping) and value.get("type") == DEPARTURE_OBSERVATION:
@@ -143,27 +134,11 @@ def _observation(value: Any, explicit: Collection[str]) -> dict[str, Any]:
         raise ConfigError("observation.type", f"{show(value.get('type'))} is not one of "
                                               f"{[DEPARTURE_OBSERVATION, 'Kinematics']}")
     spec = dict(check_observation("observation", value))  # type: ignore[call-overload]
-    _refuse_explicit(OBSERVATION_KEYS, explicit, "observation", spec)
+    refuse_explicit(OBSERVATION_KEYS, explicit, "observation", spec)
     return spec
 
 
-def _action(value: Any, explicit: Collection[str]) -> dict[str, Any]:
-    """Config ``action``: the default type (no other key) or a longitudinal highway-env action type."""
-    if isinstance(value, Mapping) and value.get("type") == DEPARTURE_ACTION:
-        known_keys("action", value, ("type",))
-        return dict(value)
-    if isinstance(value, Mapping) and value.get("type") not in (None, *HIGHWAY_ACTION_TYPES):
-        raise ConfigError("action.type", f"{show(value.get('type'))} is not one of "
-                                         f"{[DEPARTURE_ACTION, *HIGHWAY_ACTION_TYPES]}")
-    spec = dict(check_action_config("action", value))  # type: ignore[call-overload]
-    if spec.get("lateral", False):
-        raise ConfigError("action.lateral", "must be false: steering follows the route in this env")
-    if spec.get("dynamical", False):
-        raise ConfigError("action.dynamical", "must be false: the ego follows its route (no bicycle dynamics)")
-    if not spec.get("longitudinal", True):
-        raise ConfigError("action.longitudinal", "must be true: the action is the longitudinal command")
-    spec["lateral"] = False
-    if spec["type"] == "DiscreteMetaAction" and spec.get("target_speeds") is None:
-        spec["target_speeds"] = list(DEFAULT_TARGET_SPEEDS_MPS)
-    _refuse_explicit(ACTION_KEYS, explicit, "action", spec)
-    return spec
+def _action(value: Any, explicit: Mapping[str, Any]) -> dict[str, Any]:
+    """Config ``action``: the fast env's rules (:func:`envs.departure.actions.check_action_type`): the default type
+    (no other key) or a longitudinal highway-env type."""
+    return check_action_type(value, explicit)

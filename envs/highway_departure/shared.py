@@ -10,6 +10,13 @@ this package; nothing here runs the fast env.
 
 from __future__ import annotations
 
+from envs.departure.actions import (
+    DEFAULT_TARGET_SPEEDS_MPS,
+    DEPARTURE_ACTION,
+    HIGHWAY_ACTION_TYPES,
+    check_action_type,
+    refuse_explicit,
+)
 from envs.departure.config import (
     DEFAULT_CONFIG,
     DISCRETE_LEVELS,
@@ -17,6 +24,7 @@ from envs.departure.config import (
     DepartureSettings,
     RewardWeights,
 )
+from envs.departure.kinematics import DEPARTURE_OBSERVATION, OBSERVATION_KEYS
 from envs.departure.metrics import (
     HARD_BRAKING_MPS2,
     SEVERE_BRAKING_MPS2,
@@ -62,12 +70,13 @@ FAST_ENV_ID = "maxaccel/IntersectionDeparture-v0"
 
 __all__ = [
     "APPROACH_LENGTH_M", "AT_LINE_M", "AT_REST_MPS", "CATEGORY_INDEX", "COMMIT_BEYOND_STOP_LINE_M", "CONFLICTS",
-    "CROSS", "DEFAULT_CONFIG", "DISCRETE_LEVELS", "DRIVER_EYE_BEHIND_FRONT_M", "EGO_FEATURES", "EXIT_LENGTH_M",
-    "FAST_ENV_ID", "FEATURE_PRESETS", "GONE_BEYOND_EXIT_M", "HARD_BRAKING_MPS2", "INATTENTIVE_MAX_DECEL_MPS2",
+    "CROSS", "DEFAULT_CONFIG", "DEFAULT_TARGET_SPEEDS_MPS", "DEPARTURE_ACTION", "DEPARTURE_OBSERVATION",
+    "DISCRETE_LEVELS", "DRIVER_EYE_BEHIND_FRONT_M", "EGO_FEATURES", "EXIT_LENGTH_M", "FAST_ENV_ID", "FEATURE_PRESETS",
+    "GONE_BEYOND_EXIT_M", "HARD_BRAKING_MPS2", "HIGHWAY_ACTION_TYPES", "INATTENTIVE_MAX_DECEL_MPS2",
     "INATTENTIVE_REACTION_TIME_RANGE_S", "LANES", "LANE_WIDTH_M", "LEFT_TURN_RADIUS_M", "MAJOR_HALF_LENGTH_M",
-    "MAJOR_STOP_OFFSET_M", "MANOEUVRES", "MERGE", "NONE", "OBS_BOUND", "POLICY_KEYS", "QUEUE_GAP_MARGIN_S",
-    "REACTION_TIME_RANGE_S", "RIGHT_TURN_RADIUS_M", "SEVERE_BRAKING_MPS2", "SPLITS", "STOCK_EGO_ACC_MPS2",
-    "STOCK_TRAFFIC_ACC_MPS2", "STOP_LINE_Y_M", "YELLOW_STOP_DECEL_MPS2", "DepartureSettings", "EpisodeMetrics",
-    "Occlusion", "RewardWeights", "SignalTiming", "StepTally", "TrafficParams", "draw_training_seed",
-    "observation_size", "seed_stream", "split_config", "step_reward",
+    "MAJOR_STOP_OFFSET_M", "MANOEUVRES", "MERGE", "NONE", "OBSERVATION_KEYS", "OBS_BOUND", "POLICY_KEYS",
+    "QUEUE_GAP_MARGIN_S", "REACTION_TIME_RANGE_S", "RIGHT_TURN_RADIUS_M", "SEVERE_BRAKING_MPS2", "SPLITS",
+    "STOCK_EGO_ACC_MPS2", "STOCK_TRAFFIC_ACC_MPS2", "STOP_LINE_Y_M", "YELLOW_STOP_DECEL_MPS2", "DepartureSettings",
+    "EpisodeMetrics", "Occlusion", "RewardWeights", "SignalTiming", "StepTally", "TrafficParams", "check_action_type",
+    "draw_training_seed", "observation_size", "refuse_explicit", "seed_stream", "split_config", "step_reward",
 ]

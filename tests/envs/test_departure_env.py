@@ -241,7 +241,9 @@ def test_rgb_array_render():
     env.step(np.array([0.0], np.float32))
     img = env.render()
     assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
-    assert (img == (40, 200, 60)).all(axis=2).any()  # the ego is drawn
+    from envs.bounded_vehicle import EGO_COLOUR
+
+    assert (img == EGO_COLOUR).all(axis=2).any()  # the ego is drawn (every maxaccel env's ego colour)
 
 
 def test_observation_names_take_a_preset_name_or_feature_names():
