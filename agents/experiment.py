@@ -126,7 +126,13 @@ def run_jobs(fn: Callable[..., str], jobs: list[tuple[Any, ...]], backend: str, 
         raise ConfigError("--backend", f"must be local or ray, got {backend!r}")
     if workers <= 1:
         return [fn(*job) for job in jobs]
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+    import os
+
+    from dynamics.sweep import lifetime
+
+    # the workers end with this process (even killed), so a resumed stage never races a leftover worker
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
+                             initializer=lifetime.die_with_parent, initargs=(os.getpid(),)) as pool:
         return list(pool.map(fn, *zip(*jobs, strict=True)))
 
 

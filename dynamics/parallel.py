@@ -16,7 +16,8 @@ R = TypeVar("R")
 def map_with_progress(fn: Callable[[J], R], jobs: Sequence[J], *, workers: int = 1, desc: str = "",
                       unit: str = "run", progress: bool = False, chunksize: int = 4) -> list[R]:
     """``[fn(job) for job in jobs]`` in order, in ``workers`` processes (1: in this one), with a tqdm
-    bar (``progress``). ``fn`` must be picklable (a module-level function) for ``workers`` > 1."""
+    bar (``progress``); the workers exit with this process. ``fn`` must be picklable (a module-level function)
+    for ``workers`` > 1."""
     from tqdm import tqdm
 
     out: list[R] = []
@@ -26,7 +27,10 @@ def map_with_progress(fn: Callable[[J], R], jobs: Sequence[J], *, workers: int =
                 out.append(fn(job))
                 bar.update(1)
         else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
+            from dynamics.sweep import lifetime
+
+            with ProcessPoolExecutor(max_workers=workers, initializer=lifetime.die_with_parent,
+                                     initargs=(os.getpid(),)) as pool:
                 for result in pool.map(fn, jobs, chunksize=chunksize):
                     out.append(result)
                     bar.update(1)

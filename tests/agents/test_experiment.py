@@ -85,6 +85,55 @@ def test_local_backend_runs_jobs_in_order():
         run_jobs(square, [(1,)], "spark", None, workers=1)
 
 
+def test_killed_driver_takes_its_workers_with_it(tmp_path):
+    """A stage killed by SIGKILL leaves no worker running its queued jobs (they would race the resumed stage)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    driver = (
+        "import sys, time, os\n"
+        f"sys.path.insert(0, {str(REPO)!r})\n"
+        "from agents.experiment import run_jobs\n"
+        f"from tests.agents.test_experiment import sleep_and_record\n"
+        f"run_jobs(sleep_and_record, [({str(tmp_path)!r}, i) for i in range(6)], 'local', None, workers=2)\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", driver], cwd=REPO)
+    deadline = time.time() + 120
+    while len(list(tmp_path.glob("*.pid"))) < 2 and time.time() < deadline:
+        time.sleep(0.2)
+    pids = [int(p.read_text()) for p in tmp_path.glob("*.pid")]
+    assert len(pids) >= 2
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+
+    def alive(pid: int) -> bool:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        return True
+
+    deadline = time.time() + 15
+    while any(alive(p) for p in pids) and time.time() < deadline:
+        time.sleep(0.2)
+    assert not any(alive(p) for p in pids)
+    assert not list(tmp_path.glob("*.done"))  # no job finished after the driver died
+
+
+def sleep_and_record(folder: str, i: int) -> str:
+    """A job of the kill test: writes its worker's pid, sleeps, then marks itself done."""
+    import os
+    import time
+
+    Path(folder, f"{os.getpid()}.pid").write_text(str(os.getpid()))
+    time.sleep(20)
+    Path(folder, f"{i}.done").write_text("")
+    return str(i)
+
+
 @pytest.mark.ray
 def test_ray_backend_runs_jobs_on_a_local_instance():
     ray = pytest.importorskip("ray")
