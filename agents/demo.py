@@ -85,7 +85,10 @@ def evaluate_stage(episodes: int) -> list[dict[str, Any]]:
     if missing:
         print(f"(shipped policies missing: {', '.join(missing)}; evaluating the baselines only)", file=sys.stderr)
     specs = [p for p in POLICIES if p not in missing] + [BASELINE_PREFIX + b for b in BASELINES]
-    print(f"\n== 3-5. {ENV_ID}: {episodes} seeded episodes per cell ==", flush=True)
+    print(f"\n== 3-5. {ENV_ID}: {episodes} seeded episodes per cell, on the hard split's scene (stop sign, "
+          "600-1500 veh/h, inattentive drivers, occluded corners) ==", flush=True)
+    print("(one training seed per policy and the first episodes of the experiment's cells: indicative only; the "
+          "10-seed x 5000-episode results are in docs/results/departure_splits_findings.md)", flush=True)
     rows = []
     for cond, overrides in CONDITIONS.items():
         for limits in ("stock", "realistic"):

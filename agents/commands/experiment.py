@@ -14,8 +14,12 @@ WORKERS_MAX = 64
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", required=True, type=Path, help="configs/experiments/NAME.yaml")
-    parser.add_argument("--stage", choices=STAGES, default="all")
-    parser.add_argument("--backend", choices=("local", "ray"), default="local")
+    parser.add_argument("--stage", choices=STAGES, default="all",
+                        help="train (every run; resumes), eval (into runs/experiments/NAME/eval/; skips finished), "
+                             "report (docs/results/NAME.*; refused while evaluations are missing) or all "
+                             "(default: all three, which trains)")
+    parser.add_argument("--backend", choices=("local", "ray"), default="local",
+                        help="local processes (default) or a Ray cluster (--address)")
     parser.add_argument("--address", default=None, help="Ray address: auto or HOST:PORT (with --backend ray)")
     parser.add_argument("--workers", type=int, default=2, help="local processes (default: 2)")
     parser.add_argument("--allow-pickle", action="store_true",

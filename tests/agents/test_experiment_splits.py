@@ -20,7 +20,7 @@ def _experiment(tmp_path: Path, conditions: dict, episodes: int = 500) -> Path:
     path.write_text(yaml.safe_dump({
         "name": "unit", "train": {"realistic": str(REPO / "configs/train/departure_ppo_realistic.yaml")},
         "seeds": [0], "eval": {"episodes": episodes, "limits": ["realistic"], "conditions": conditions},
-        "baselines": ["critical_gap"], "runs_dir": str(tmp_path / "runs"),
+        "baselines": ["critical_gap"], "runs_dir": str(tmp_path / "runs"), "results_dir": str(tmp_path / "results"),
     }))
     return path
 
@@ -111,3 +111,17 @@ def test_the_report_reads_split_conditions_and_states_the_differences(tmp_path):
     (ev / "stock__seed0__std__stock.json").write_text(json.dumps({"per_episode": bad}))
     with pytest.raises(ConfigError, match="stock__seed0__std__stock.json: per_episode"):
         write_report(exp, reps=50)
+
+
+def test_the_report_stage_refuses_while_evaluations_are_missing_and_writes_nothing(tmp_path):
+    from agents.experiment import eval_plan, report_stage
+
+    exp = load_experiment(_experiment(tmp_path, {"hard": {"split": "hard"}}, episodes=2))
+    exp.results_dir.mkdir(parents=True)
+    published = exp.results_dir / f"{exp.name}.md"
+    published.write_text("the published report")
+    jobs = eval_plan(exp)
+    with pytest.raises(ConfigError, match=rf"--stage report.*{len(jobs)} of {len(jobs)} evaluation files"):
+        report_stage(exp)
+    assert published.read_text() == "the published report"
+    assert sorted(p.name for p in exp.results_dir.iterdir()) == [published.name]
