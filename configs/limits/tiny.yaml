@@ -3,7 +3,7 @@
 # speed-ups from standstill; Eq. 3 and gear_spline: 3 slopes x 2 loads = 6 dry runs (3-6 s for a van on a
 # shared 2-core machine once the simulator is compiled, 13 s with its first compile, 2026-12-15; README, "From a
 # spec sheet to your vehicle in traffic").
-# For a file to use, take the default grid configs/limits/user_vehicle.yaml (660 + 85 runs).
+# For a file to use, take the default grid dynamics/data/limits_grid_user_vehicle.yaml (660 + 85 runs).
 envelope:
   slopes_deg: [-6, 0, 6]          # −10.5, 0, +10.5 %; linear between them
   loads_kg: [0, payload]          # empty and the vehicle's payload_max_kg

@@ -26,7 +26,7 @@ The registered command (:mod:`agents.commands.limits`) then runs the end-to-end 
 against the simulator (:func:`envs.audit.audit_vehicle_file`) and prints its figures; this module is
 the simulation and fitting side, which needs no environment code.
 
-Grid file (default ``configs/limits/user_vehicle.yaml``; both sections required, no other keys)::
+Grid file (default ``dynamics/data/limits_grid_user_vehicle.yaml``; both sections required, no other keys)::
 
     envelope:                         # as configs/envelope/*.yaml, without vehicle and category
       slopes_deg: {start: -6, stop: 10, step: 1}
@@ -67,7 +67,7 @@ from dynamics.parallel import record_as_completed, record_as_completed_ray
 HELP = "sweep, tabulate and fit a vehicle of your own into one coefficient file the environments load"
 
 #: the default grid of a user's vehicle
-DEFAULT_GRID = Path(__file__).resolve().parents[2] / "configs" / "limits" / "user_vehicle.yaml"
+DEFAULT_GRID = Path(__file__).resolve().parents[1] / "data" / "limits_grid_user_vehicle.yaml"  # package data
 #: the keys of the grid file's two sections (the envelope's all required)
 ENVELOPE_KEYS = ("slopes_deg", "loads_kg", "surfaces", "v_max_mps")
 SWEEP_KEYS = ("integrator", "sampling", "blocks")
@@ -102,8 +102,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--vehicle", required=True, help="spec sheet (YAML) or vehicle preset")
     parser.add_argument("--out", required=True, help="coefficient file to write (replaced only once it is complete)")
     parser.add_argument("--grid", default=str(DEFAULT_GRID),
-                        help="limits grid file: an envelope and a sweep section (default: configs/limits/"
-                             "user_vehicle.yaml)")
+                        help="limits grid file: an envelope and a sweep section (default: the packaged "
+                             "dynamics/data/limits_grid_user_vehicle.yaml)")
     parser.add_argument("--db", default=None,
                         help="SQLite database of the runs, created if missing; a rerun resumes from it "
                              "(default: --out with the suffix .db)")

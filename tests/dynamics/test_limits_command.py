@@ -231,3 +231,17 @@ def test_a_damaged_envelope_row_is_refused_in_one_line(files, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "damaged maxaccel database (envelope_columns row" in err[0]
     assert files["out"].read_bytes() == before
+
+
+def test_the_default_grid_is_package_data():
+    """The default ``--grid`` lies inside the dynamics package under a package-data glob, so an installed wheel has it."""
+    import fnmatch
+    import tomllib
+    from pathlib import Path
+
+    import dynamics
+
+    package = Path(dynamics.__file__).resolve().parent
+    relative = limits_command.DEFAULT_GRID.resolve().relative_to(package).as_posix()
+    globs = tomllib.loads((package.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
+    assert any(fnmatch.fnmatch(relative, g) for g in globs["dynamics"]) and limits_command.DEFAULT_GRID.is_file()
