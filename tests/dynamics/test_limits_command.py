@@ -234,7 +234,7 @@ def test_a_damaged_envelope_row_is_refused_in_one_line(files, capsys):
 
 
 def test_the_default_grid_is_package_data():
-    """The default ``--grid`` lies inside the dynamics package under a package-data glob, so an installed wheel has it."""
+    """The default ``--grid`` lies in the dynamics package under a package-data glob: an installed wheel has it."""
     import fnmatch
     import tomllib
     from pathlib import Path
