@@ -231,9 +231,13 @@ def run_episodes(actor: Actor, env_id: str, env_kwargs: Mapping[str, Any], seeds
     """
     from tqdm import tqdm
 
+    from agents.checks import Integer
+
+    episodes = Integer(1, 10**7)(episodes, "episodes")
     episode_seeds = [int(s) + i for s in seeds for i in range(episodes)]
     if batch is None:
         batch = EVAL_BATCH if batchable(actor, env_id) else 1
+    batch = Integer(1, 4096)(batch, "batch")  # the vector env's MAX_NUM_ENVS
     if batch > 1:
         return run_episodes_batched(actor, env_id, env_kwargs, episode_seeds, batch, progress)
     env = make_env(env_id, env_kwargs)

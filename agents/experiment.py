@@ -185,20 +185,9 @@ def eval_stage(exp: ExperimentConfig, backend: str = "local", address: str | Non
     return run_jobs(eval_job, [(*job, allow_pickle) for job in eval_plan(exp)], backend, address, workers)
 
 
-def missing_evaluations(exp: ExperimentConfig) -> list[Path]:
-    """The evaluation files of :func:`eval_plan` that do not exist yet."""
-    return [Path(job[5]) for job in eval_plan(exp) if not Path(job[5]).is_file()]
-
-
 def report_stage(exp: ExperimentConfig) -> Path:
     """Aggregate the evaluation JSONs into docs/results/<name>.md (+ .json, + plots); ConfigError, writing nothing,
-    while any evaluation of the plan is missing (a partial report would overwrite the published one)."""
+    while any evaluation of the plan is missing (:func:`agents.experiment_report.write_report`)."""
     from agents.experiment_report import write_report
 
-    missing = missing_evaluations(exp)
-    if missing:
-        total = len(eval_plan(exp))
-        raise ConfigError("--stage report", f"{len(missing)} of {total} evaluation files are missing under "
-                          f"{missing[0].parent} (first: {missing[0].name}); run --stage eval first, "
-                          f"nothing in {exp.results_dir} was changed")
     return write_report(exp)

@@ -378,7 +378,7 @@ def _seeds_text(exp: ExperimentConfig) -> str:
 
 
 def _markdown(exp: ExperimentConfig, agg: dict[str, Any], poi: dict[str, Any], diff: dict[str, Any],
-              data_links: str) -> list[str]:
+              data_links: str, reps: int = BOOTSTRAP_REPS) -> list[str]:
     lines = [
         f"# Experiment `{exp.name}`: what realistic acceleration limits change",
         "",
@@ -390,7 +390,7 @@ def _markdown(exp: ExperimentConfig, agg: dict[str, Any], poi: dict[str, Any], d
         "seeds × episodes (a baseline, a deterministic rule, has one row): rates (success, collisions, safe "
         "success, hard braking) are the share of all its episodes, time to clear, imposed deceleration, jerk "
         "and steps at bound the IQM of the per-episode values, each [95 % CI] of rliable's stratified "
-        f"bootstrap, seeds and their episodes resampled ({BOOTSTRAP_REPS} replicates, seed {BOOTSTRAP_SEED}; "
+        f"bootstrap, seeds and their episodes resampled ({reps} replicates, seed {BOOTSTRAP_SEED}; "
         "agents/stats.py, docs/agents.md Statistics); PET p5 is the 5th percentile of the post-encroachment "
         "time over the cell's seeds × episodes pooled, with its distribution-free CI (order statistics, "
         "agents.stats.quantile_interval; it treats the episodes as independent).",
@@ -436,7 +436,13 @@ def write_report(exp: ExperimentConfig, reps: int = BOOTSTRAP_REPS) -> Path:
     episode of every cell runs to ~10⁵ rows), and a plot of success
     and collision rates."""
     from agents.evaluate import to_json
+    from agents.experiment import eval_plan
 
+    missing = [Path(job[5]) for job in eval_plan(exp) if not Path(job[5]).is_file()]
+    if missing:
+        raise ConfigError("--stage report", f"{len(missing)} of {len(eval_plan(exp))} evaluation files are missing "
+                          f"under {missing[0].parent} (first: {missing[0].name}); run --stage eval first, nothing "
+                          f"in {exp.results_dir} was changed")
     data = collect(exp)
     agg = aggregate(exp, data, reps)
     poi = improvements(exp, data, reps)
@@ -453,7 +459,7 @@ def write_report(exp: ExperimentConfig, reps: int = BOOTSTRAP_REPS) -> Path:
         indent=1))
     links = f"[per training seed]({per_seed.name}), [per episode]({per_episode.name})"
     md = exp.results_dir / f"{exp.name}.md"
-    md.write_text("\n".join(_markdown(exp, agg, poi, diff, links)) + "\n\n![success and collision rates]("
+    md.write_text("\n".join(_markdown(exp, agg, poi, diff, links, reps)) + "\n\n![success and collision rates]("
                   f"{exp.name}.png)\n")
     plot_rates(agg, exp, exp.results_dir / f"{exp.name}.png")
     return md

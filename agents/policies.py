@@ -17,6 +17,7 @@ Every file is read through ``dynamics.files``; the env id and env kwargs of the 
 from __future__ import annotations
 
 import json
+import re
 import shutil
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -223,6 +224,19 @@ def write_sums() -> Path:
     return out
 
 
+#: ``git describe --always --tags`` of a clean tree: a commit id, or a tag with its distance and commit id
+_CLEAN_VERSION = re.compile(r"(?:[0-9A-Za-z._/]+-\d+-g)?[0-9a-f]{7,40}|[0-9A-Za-z._/]+")
+
+
+def clean_code_version(version: Any) -> bool:
+    """Whether ``version`` (a run's ``code_version``) names a clean, committed tree: a string that ``git describe``
+    writes for one, not ``unknown`` and without ``dirty`` (any case, any surrounding space)."""
+    if not isinstance(version, str) or version != version.strip():
+        return False
+    return (_CLEAN_VERSION.fullmatch(version) is not None and "dirty" not in version.lower()
+            and version.lower() != "unknown")
+
+
 def ship_policy(run_dir: Path, name: str) -> PolicyFiles:
     """Copy a finished run (``run.json`` with its record, ``policy.pt``) into the package as ``shipped:NAME``; a run
     whose recorded code version is dirty (trained from uncommitted changes) or unknown is refused."""
@@ -230,10 +244,10 @@ def ship_policy(run_dir: Path, name: str) -> PolicyFiles:
     files = resolve_policy(str(run_dir))
     if files.record is None:
         raise ConfigError("run", f"{run_dir} holds no safe-format policy (policy.pt + its record in run.json)")
-    version = str(files.meta.get("code_version", ""))
-    if not version or version.endswith("-dirty") or version == "unknown":
-        raise ConfigError("code_version", f"{run_dir} was trained from {version or 'an unrecorded'} code version; "
-                          "ship only runs trained from a clean, committed tree")
+    version = files.meta.get("code_version")
+    if not clean_code_version(version):
+        raise ConfigError("code_version", f"{run_dir} was trained from code version {str(version)[:60]!r}; "
+                          "ship only runs trained from a clean, committed tree (a git describe without -dirty)")
     SHIPPED_DIR.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(run_dir / files.record.weights, SHIPPED_DIR / f"{name}.pt")
     meta = {**files.meta, "shipped_from": str(run_dir)}

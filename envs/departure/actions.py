@@ -105,6 +105,9 @@ def check_action_type(value: Any, explicit: Mapping[str, Any]) -> dict[str, Any]
         raise ConfigError("action.dynamical", "must be false: the ego follows its route (no bicycle dynamics)")
     if not spec.get("longitudinal", True):
         raise ConfigError("action.longitudinal", "must be true: the action is the longitudinal command")
+    if spec["type"] == "ContinuousAction" and spec.get("clip", True) is False:
+        raise ConfigError("action.clip", "must be true: the action space refuses actions outside [-1, 1], "
+                          "so there is nothing left to clip or not")
     spec["lateral"] = False
     if spec["type"] == "DiscreteMetaAction" and spec.get("target_speeds") is None:
         spec["target_speeds"] = list(DEFAULT_TARGET_SPEEDS_MPS)

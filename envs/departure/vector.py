@@ -8,8 +8,9 @@ given the same config, seeds and actions.
   sub-env; :meth:`DepartureVectorEnv.set_conditions` changes keys of some or all of them between episodes,
   as the single env's ``set_conditions`` does (the spaces' keys excepted: the spaces are fixed at construction, with
   any ``observation`` and ``action`` type of the single env, e.g. highway-env's ``Kinematics`` and
-  ``DiscreteMetaAction``, giving each sub-env the single env's observations). A key of a sub-env's
-  ``get_attr("config")`` changed in place is taken up at its next reset (a space key refused there).
+  ``DiscreteMetaAction``, giving each sub-env the single env's observations). ``get_attr("config")`` returns
+  copies: a sub-env's config changes through ``set_conditions`` only, validated at once, so a bad key can never
+  surface inside ``step``'s auto-reset.
 * **Seeds**: ``reset(seed=s)`` resets sub-env i with episode seed s + i (a list gives each its own; None
   draws), and seeds its stream of training episode seeds as the single env's ``reset(seed=s + i)`` does;
   every later episode of sub-env i (an auto-reset, or ``reset()`` without a seed) takes the next seed of
@@ -33,6 +34,7 @@ given the same config, seeds and actions.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from typing import Any
 
@@ -45,7 +47,7 @@ from numpy.typing import NDArray
 
 from dynamics.errors import ConfigError
 from envs.action_check import ActionError, check_action
-from envs.checks import choice, integer
+from envs.checks import choice, integer, show
 from envs.departure.conditions import Conditions
 from envs.departure.core import EPISODE_FIELDS, DepartureCore
 
@@ -98,7 +100,7 @@ class DepartureVectorEnv(VectorEnv):  # type: ignore[misc]
         for i in self._indices(indices):
             c = self._conditions[i]
             if name == "config":
-                out.append(c.config)
+                out.append(copy.deepcopy(c.config))  # a copy: change a sub-env's config with set_conditions
             elif name == "episode_seed":
                 out.append(int(self._episode_seeds[i]))
             else:
@@ -134,13 +136,7 @@ class DepartureVectorEnv(VectorEnv):  # type: ignore[misc]
         and leaves the others' episodes running; ``episode_seed`` is then masked to the reset ones. No other
         option is accepted."""
         mask = self._reset_mask(options)
-        seeds: Sequence[int | None]
-        if seed is None or isinstance(seed, int | np.integer):
-            seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"{len(seeds)} seeds for {self.num_envs} sub-envs")
+        seeds = self._seeds(seed)  # every seed checked before any sub-env is reset
         for i, s in enumerate(seeds):
             if mask[i]:
                 self._reset_one(i, s)
@@ -148,6 +144,29 @@ class DepartureVectorEnv(VectorEnv):  # type: ignore[misc]
         infos = self._full_infos() if self.info_mode == "full" else {}
         infos["episode_seed"], infos["_episode_seed"] = self._episode_seeds.copy(), mask
         return self._core.observations(), infos
+
+    def _seeds(self, seed: Any) -> list[int | None]:
+        """The episode seed of each sub-env from ``reset``'s ``seed`` (:meth:`reset`): ConfigError naming ``seed``
+        unless each is None or an integer in [0, 2**63) (numpy integers included, bools not)."""
+        def one(value: Any, field: str) -> int | None:
+            if value is None:
+                return None
+            if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
+                raise ConfigError(field, f"must be None or a non-negative integer, got {show(value)}")
+            if not 0 <= int(value) < 2**63:
+                raise ConfigError(field, f"must lie in [0, 2**63), got {int(value)}")
+            return int(value)
+
+        if seed is None or isinstance(seed, int | np.integer | bool | np.bool_ | float | str):
+            first = one(seed, "seed")
+            return [None if first is None else one(first + i, "seed") for i in range(self.num_envs)]
+        try:
+            values = list(seed)
+        except TypeError:
+            raise ConfigError("seed", f"must be None, an integer or one per sub-env, got {show(seed)}") from None
+        if len(values) != self.num_envs:
+            raise ConfigError("seed", f"{len(values)} seeds for {self.num_envs} sub-envs")
+        return [one(v, f"seed[{i}]") for i, v in enumerate(values)]
 
     def _reset_mask(self, options: dict[str, Any] | None) -> NDArray[np.bool_]:
         """The sub-envs a reset resets: all, or ``options["reset_mask"]`` (checked; the first reset resets all)."""

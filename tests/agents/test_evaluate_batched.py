@@ -85,3 +85,11 @@ def test_the_lag_margin_is_negative_exactly_where_a_short_lag_was_accepted():
     assert len(committed) > 20
     assert all(r.short_lag_accepted == (r.lag_margin_s < 0) for r in committed)
     assert all(math.isnan(r.lag_margin_s) for r in results if not r.committed)
+
+
+@pytest.mark.parametrize("batch", [0, -3, True, 1.5, "64"])
+def test_a_bad_batch_or_episode_count_is_one_line(batch):
+    with pytest.raises(ConfigError, match="batch"):
+        run_episodes(RowRule(), ENV_ID, {}, [SPLITS["easy"].eval_seeds.start], 2, batch=batch)
+    with pytest.raises(ConfigError, match="episodes"):
+        run_episodes(RowRule(), ENV_ID, {}, [SPLITS["easy"].eval_seeds.start], -2)

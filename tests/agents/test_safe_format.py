@@ -214,7 +214,7 @@ def test_ship_policy_copies_a_safe_run_and_records_its_sums(tmp_path, monkeypatc
     with pytest.raises(ConfigError, match="name"):
         policies.ship_policy(run, "../escape")
     meta = json.loads((run / "run.json").read_text())
-    for version in ("5a146ca-dirty", "unknown"):
+    for version in ("5a146ca-dirty", "unknown", "5a146ca-DIRTY", " 5a146ca", "garbage value", None, 0, ["x"]):
         (run / "run.json").write_text(json.dumps({**meta, "code_version": version}))
         with pytest.raises(ConfigError, match="code_version.*clean"):
             policies.ship_policy(run, "dirty-ppo")

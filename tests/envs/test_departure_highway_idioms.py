@@ -179,6 +179,7 @@ def test_configure_changes_the_spaces_at_the_next_reset_as_highway_env():
     ({"action": {"type": "ContinuousAction", "dynamical": True}}, "action.dynamical"),
     ({"action": {"type": "ContinuousAction", "speed_range": [0.0, 10.0]}}, "action.speed_range"),
     ({"action": {"type": "ContinuousAction", "steering_range": [-0.5, 0.5]}}, "action.steering_range"),
+    ({"action": {"type": "ContinuousAction", "clip": False}}, "action.clip"),
     ({"action": {"type": "DiscreteMetaAction", "longitudinal": False}}, "action.longitudinal"),
     ({"action": {"type": "DiscreteMetaAction", "target_speeds": [9.0, 4.5]}}, "action.target_speeds"),
     ({"action": {"type": "MultiAgentAction"}}, "action.type"),
@@ -434,15 +435,14 @@ def test_the_vector_env_refuses_to_change_its_spaces():
     with pytest.raises(ConfigError) as err:
         vec.set_conditions(observation={"type": "DepartureObservation"})
     assert err.value.field == "observation"
-    vec.reset(seed=0)
-    vec.get_attr("config", indices=[1])[0]["action"] = {"type": "DiscreteMetaAction"}
     with pytest.raises(ConfigError) as err:
-        vec.reset(seed=0)
-    assert err.value.field == "action" and "vector env" in err.value.problem
+        vec.set_conditions(indices=[1], action={"type": "DiscreteMetaAction"})
+    assert err.value.field == "action"
     vec = DepartureVectorEnv(2)
-    vec.get_attr("config", indices=[1])[0]["ego_category"] = "V2"  # a key changed in place: taken up at the reset
+    vec.get_attr("config", indices=[1])[0]["ego_category"] = "V2"  # a copy: no effect
+    vec.set_conditions(indices=[1], ego_category="V3")  # the setter
     _, infos = vec.reset(seed=0)
-    assert list(infos["ego_category"]) == ["V1", "V2"]
+    assert list(infos["ego_category"]) == ["V1", "V3"]
 
 
 # ---------------------------------------------------------------- rendering

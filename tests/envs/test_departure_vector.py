@@ -240,3 +240,23 @@ def test_reset_mask_resets_only_the_masked_sub_envs():
             vec.reset(seed=[None, 1, None], options=options)
     with pytest.raises(ConfigError, match="first reset must reset every sub-env"):
         DepartureVectorEnv(3, config).reset(options={"reset_mask": mask})
+
+
+def test_reset_seeds_are_checked_before_any_sub_env_is_reset():
+    vec = DepartureVectorEnv(3, _config("standard", "realistic"))
+    vec.reset(seed=np.array([10, 20, 30]))  # numpy integers are integers
+    assert vec.get_attr("episode_seed") == (10, 20, 30)
+    for seed, field in ((1.5, "seed"), (True, "seed"), ([40, 50, -1], r"seed\[2\]"), ([2**63, 1, 2], r"seed\[0\]"),
+                        ([1, 2], "seed"), ("7", "seed"), (object(), "seed")):
+        with pytest.raises(ConfigError, match=field):
+            vec.reset(seed=seed)
+        assert vec.get_attr("episode_seed") == (10, 20, 30)  # nothing reset
+
+
+def test_get_attr_config_is_a_copy():
+    vec = DepartureVectorEnv(2, {"duration_s": 1.0})
+    vec.reset(seed=0)
+    vec.get_attr("config")[0]["grade_pct"] = "steep"
+    vec.step(np.zeros((2, 1), np.float32))
+    vec.step(np.zeros((2, 1), np.float32))  # the auto-reset reads the sub-env's own config, unchanged
+    assert vec.get_attr("config")[0].get("grade_pct") != "steep"
