@@ -18,7 +18,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
-from agents.experiment_config import ExperimentConfig, condition_seeds, eval_cell_name
+from agents.experiment_config import ExperimentConfig, condition_seeds, eval_file
 from dynamics.errors import ConfigError
 from dynamics.files import load_json
 
@@ -163,15 +163,14 @@ def eval_plan(exp: ExperimentConfig) -> list[tuple[Any, ...]]:
         for cond, overrides in exp.conditions.items():
             for traffic, lim in ((t, lim) for t in exp.eval_traffic_limits for lim in exp.eval_limits):
                 kwargs = condition_kwargs(cfg.env_kwargs, lim, overrides, traffic)
-                cell = eval_cell_name(cond, lim, traffic)
                 seeds = condition_seeds(exp, overrides)
                 for seed in exp.seeds:
                     run = exp.runs_dir / cfg.name / f"seed_{seed}"
-                    out = exp.runs_dir / "eval" / f"{label}__seed{seed}__{cell}.json"
+                    out = eval_file(exp, f"{label}__seed{seed}", cond, lim, traffic)
                     jobs.append((str(run), cfg.env_id, kwargs, seeds, exp.eval_episodes, str(out)))
                 if label == next(iter(exp.train)):
                     for base in exp.baselines:
-                        out = exp.runs_dir / "eval" / f"baseline-{base}__{cell}.json"
+                        out = eval_file(exp, f"baseline-{base}", cond, lim, traffic)
                         jobs.append((f"{BASELINE_PREFIX}{base}", cfg.env_id, kwargs, seeds, exp.eval_episodes,
                                      str(out)))
     return jobs

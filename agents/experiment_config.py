@@ -224,3 +224,21 @@ def condition_seeds(exp: ExperimentConfig, overrides: dict[str, Any]) -> tuple[i
     from envs.departure.splits import SPLITS
 
     return (SPLITS[split].eval_seeds.start,)
+
+
+def eval_stems(exp: ExperimentConfig) -> list[tuple[str, int | None, str]]:
+    """(policy label, training seed or None for a baseline, file-name stem) of every evaluated policy."""
+    stems: list[tuple[str, int | None, str]] = [(label, seed, f"{label}__seed{seed}")
+                                                for label in exp.train for seed in exp.seeds]
+    return stems + [(f"baseline-{b}", None, f"baseline-{b}") for b in exp.baselines]
+
+
+def eval_file(exp: ExperimentConfig, stem: str, cond: str, limits: str, traffic_limits: str = "same") -> Path:
+    """The evaluation file of policy ``stem`` on one cell, in ``runs_dir/eval/``."""
+    return exp.runs_dir / "eval" / f"{stem}__{eval_cell_name(cond, limits, traffic_limits)}.json"
+
+
+def planned_eval_files(exp: ExperimentConfig) -> list[Path]:
+    """Every evaluation file of the experiment: each policy on each condition × traffic limits × limits."""
+    return [eval_file(exp, stem, cond, lim, traffic) for _, _, stem in eval_stems(exp) for cond in exp.conditions
+            for traffic in exp.eval_traffic_limits for lim in exp.eval_limits]

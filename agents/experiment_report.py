@@ -23,7 +23,13 @@ from typing import Any
 import numpy as np
 
 from agents.evaluate import EpisodeResult
-from agents.experiment_config import ExperimentConfig, condition_seeds, eval_cell_name
+from agents.experiment_config import (
+    ExperimentConfig,
+    condition_seeds,
+    eval_file,
+    eval_stems,
+    planned_eval_files,
+)
 from agents.stats import (
     BOOTSTRAP_REPS,
     BOOTSTRAP_SEED,
@@ -92,15 +98,11 @@ def _summary(path: Path) -> dict[str, Any]:
 def collect(exp: ExperimentConfig) -> dict[str, Any]:
     """Read the evaluation JSON of every cell of the experiment that has one (other files in the folder are
     not read) into {policy label: {condition: {column: [Run per training seed]}}}."""
-    ev = exp.runs_dir / "eval"
     out: dict[str, Any] = {}
-    stems: list[tuple[str, int | None, str]] = [(label, seed, f"{label}__seed{seed}")
-                                                for label in exp.train for seed in exp.seeds]
-    stems += [(f"baseline-{b}", None, f"baseline-{b}") for b in exp.baselines]
-    for label, seed, stem in stems:
+    for label, seed, stem in eval_stems(exp):
         for cond, overrides in exp.conditions.items():
             for key, lim, traffic in eval_columns(exp):
-                path = ev / f"{stem}__{eval_cell_name(cond, lim, traffic)}.json"
+                path = eval_file(exp, stem, cond, lim, traffic)
                 if path.is_file():
                     out.setdefault(label, {}).setdefault(cond, {}).setdefault(key, []).append(
                         Run(seed, path, _summary(path), condition_seeds(exp, overrides)))
@@ -436,11 +438,11 @@ def write_report(exp: ExperimentConfig, reps: int = BOOTSTRAP_REPS) -> Path:
     episode of every cell runs to ~10⁵ rows), and a plot of success
     and collision rates."""
     from agents.evaluate import to_json
-    from agents.experiment import eval_plan
 
-    missing = [Path(job[5]) for job in eval_plan(exp) if not Path(job[5]).is_file()]
+    planned = planned_eval_files(exp)
+    missing = [path for path in planned if not path.is_file()]
     if missing:
-        raise ConfigError("--stage report", f"{len(missing)} of {len(eval_plan(exp))} evaluation files are missing "
+        raise ConfigError("--stage report", f"{len(missing)} of {len(planned)} evaluation files are missing "
                           f"under {missing[0].parent} (first: {missing[0].name}); run --stage eval first, nothing "
                           f"in {exp.results_dir} was changed")
     data = collect(exp)
