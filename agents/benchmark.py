@@ -104,16 +104,16 @@ def check_env_id(value: Any) -> str:
 
 def _interface(spec: str, allow_pickle: bool, env_id: str) -> tuple[Actor, dict[str, Any]]:
     """The actor of ``spec`` and the config keys of its interface (none for a baseline): the split module's
-    :data:`~envs.departure.splits.POLICY_KEYS` and highway-env's ``observation`` and ``action`` type configs."""
+    :data:`~envs.departure.splits.POLICY_KEYS`, highway-env's ``observation`` and ``action`` type configs among
+    them."""
     from agents.baselines import BASELINE_PREFIX
     from agents.evaluate import resolve_actor
-    from envs.departure.splits import POLICY_KEYS
+    from envs.departure.splits import policy_interface
 
     actor, trained_on, kwargs = resolve_actor(spec, None, None, allow_pickle)
     if not spec.startswith(BASELINE_PREFIX) and trained_on != env_id:
         raise ConfigError("--model", f"{spec[:80]} was trained on {trained_on}; these splits run on {env_id} (--env)")
-    config = dict(kwargs.get("config") or {})
-    return actor, {k: config[k] for k in (*POLICY_KEYS, "observation", "action") if k in config}
+    return actor, policy_interface(kwargs.get("config") or {})
 
 
 def _check_fits(actor: Actor, env: Any, spec: str, split_name: str, interface: Mapping[str, Any]) -> None:

@@ -418,9 +418,9 @@ def resolve_actor(spec: str, env_id: str | None, env_kwargs: Mapping[str, Any] |
     elif env_id in (None, policy.files.env_id):
         base, user = dict(trained.get("config") or {}), dict(env_kwargs.get("config") or {})
         if "split" in user:  # a split is a whole scenario: of the training config only the policy's interface stays
-            from envs.departure.splits import POLICY_KEYS
+            from envs.departure.splits import policy_interface
 
-            base = {k: base[k] for k in POLICY_KEYS if k in base}
+            base = policy_interface(base)
         kwargs = {**trained, **dict(env_kwargs), "config": {**base, **user}}
     else:
         kwargs = dict(env_kwargs)

@@ -72,9 +72,9 @@ def condition_kwargs(base_kwargs: dict[str, Any], limits: str, overrides: dict[s
     scenario is not overridden by the training distribution; the condition's other overrides apply on top."""
     config = dict(base_kwargs.get("config", {}))
     if "split" in overrides:
-        from envs.departure.splits import POLICY_KEYS
+        from envs.departure.splits import policy_interface
 
-        config = {k: v for k, v in config.items() if k in POLICY_KEYS}
+        config = policy_interface(config)
     config.update(overrides)
     config["acceleration_limits"] = limits
     if traffic_limits != "same":

@@ -201,7 +201,12 @@ def episode_rows(exp: ExperimentConfig, data: dict[str, Any]) -> list[dict[str, 
 
 def _matrices(exp: ExperimentConfig, runs: list[Run]) -> dict[str, np.ndarray]:
     """metric → training seeds × episodes scores of one cell."""
-    scores = [[episode_scores(ep) for _, ep in evaluated_episodes(exp, run)] for run in runs]
+    return _score_matrices([[ep for _, ep in evaluated_episodes(exp, run)] for run in runs])
+
+
+def _score_matrices(episodes: list[list[EpisodeResult]]) -> dict[str, np.ndarray]:
+    """metric → training seeds × episodes scores of one cell's episodes (one list per training seed)."""
+    scores = [[episode_scores(ep) for ep in seed] for seed in episodes]
     return {m: np.array([[s[m] for s in seed] for seed in scores]) for m in METRICS}
 
 
@@ -211,7 +216,8 @@ def _interval_json(iv: Interval) -> dict[str, Any]:
 
 def _cell(exp: ExperimentConfig, runs: list[Run], reps: int) -> dict[str, Any]:
     """Every metric of one cell: the shown statistic (``estimate``, ``ci95``), IQM and mean with their CIs."""
-    estimates = seed_episode_intervals(_matrices(exp, runs), reps=reps)
+    episodes = [[ep for _, ep in evaluated_episodes(exp, run)] for run in runs]
+    estimates = seed_episode_intervals(_score_matrices(episodes), reps=reps)
     cell: dict[str, Any] = {}
     for m, statistic in METRICS.items():
         e = estimates[m]
@@ -219,7 +225,7 @@ def _cell(exp: ExperimentConfig, runs: list[Run], reps: int) -> dict[str, Any]:
         cell[m] = {"statistic": statistic, **_interval_json(shown), "iqm": e.iqm.estimate,
                    "iqm_ci95": [e.iqm.low, e.iqm.high], "mean": e.mean.estimate, "mean_ci95": [e.mean.low, e.mean.high],
                    "n_seeds": e.runs, "n_scores": e.mean.n}
-    pets = [ep.pet_s for run in runs for _, ep in evaluated_episodes(exp, run)]
+    pets = [ep.pet_s for seed in episodes for ep in seed]
     pet = quantile_interval(pets, PET_QUANTILE)
     cell["pet_p5_s"] = {"statistic": "p5, seeds × episodes pooled", **_interval_json(pet), "n_scores": pet.n}
     cell["train_seeds"] = [r.train_seed for r in runs]

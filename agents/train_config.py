@@ -357,12 +357,11 @@ def evaluation_env_kwargs(env_kwargs: dict[str, Any], eval_env_kwargs: dict[str,
     key by key at the top level; a given ``config`` replaces the training one but for the keys of the policy's
     interface (:data:`envs.departure.splits.POLICY_KEYS`: action and observation), which it inherits unless it
     names them, so the evaluation env has the spaces the policy is trained on."""
-    from envs.departure.splits import POLICY_KEYS
+    from envs.departure.splits import policy_interface
 
     out = {**env_kwargs, **eval_env_kwargs}
     if "config" in eval_env_kwargs:
-        trained = env_kwargs.get("config") or {}
-        out["config"] = {**{k: v for k, v in trained.items() if k in POLICY_KEYS}, **(eval_env_kwargs["config"] or {})}
+        out["config"] = {**policy_interface(env_kwargs.get("config") or {}), **(eval_env_kwargs["config"] or {})}
     return out
 
 

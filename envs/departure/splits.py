@@ -65,6 +65,12 @@ SCENARIO_KEYS = ("acceleration_limits", "traffic_acceleration_limits", "accelera
                  "inattentive_share", "occlusion")
 
 
+def policy_interface(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The entries of ``config`` that belong to a policy's interface (:data:`POLICY_KEYS`), in ``config``'s order:
+    what a trained policy brings to a split or to another scenario."""
+    return {k: v for k, v in config.items() if k in POLICY_KEYS}
+
+
 def seed_stream(seed: int | None) -> np.random.Generator:
     """The stream of training episode seeds after ``reset(seed=seed)`` (OS entropy for None)."""
     if seed is None:
